@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.22)
+project(capbench VERSION 0.1.0 LANGUAGES C CXX)
+
+# Build type and compiler flags come from presets or the cache, never from here.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CAPBENCH_WERROR "Treat compiler warnings as errors" OFF)
+option(CAPBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CAPBENCH_BUILD_BENCHMARKS "Build the capbench_bench Google Benchmark binary" ON)
+option(CAPBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(CapbenchDependencies)
+include(CapbenchHelpers)
+
+# The directory the binaries look in for built-in worlds and robots, and for ../shared/data.
+set(CAPBENCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(worlds)
+add_subdirectory(sim)
+add_subdirectory(planners)
+add_subdirectory(baselines)
+add_subdirectory(experiments)
+
+if(CAPBENCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

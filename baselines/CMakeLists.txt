@@ -1,0 +1,1 @@
+# capbench_baselines: filled in by its issue.

@@ -1,0 +1,35 @@
+# Warning flags for every capbench target; -Werror only when CAPBENCH_WERROR is on (CI).
+function(capbench_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+  if(CAPBENCH_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(CAPBENCH_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# capbench_library(<folder> SOURCES ... DEPS ...) -> target capbench_<folder>, alias capbench::<folder>.
+function(capbench_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(capbench_${name} ${ARG_SOURCES})
+  add_library(capbench::${name} ALIAS capbench_${name})
+  target_include_directories(capbench_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(capbench_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_features(capbench_${name} PUBLIC cxx_std_20)
+  capbench_warnings(capbench_${name})
+endfunction()
+
+# capbench_test(<name> SOURCES ... DEPS ...): one GoogleTest executable registered with ctest.
+function(capbench_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    CAPBENCH_SOURCE_DIR="${CAPBENCH_SOURCE_DIR}"
+    CAPBENCH_CLI_PATH="$<TARGET_FILE:capbench>")
+  capbench_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "CAPBENCH_SOURCE_DIR=${CAPBENCH_SOURCE_DIR}")
+endfunction()

@@ -1,0 +1,29 @@
+#pragma once
+// The `capbench` command line: each group of subcommands registers itself here.
+// Callbacks throw InputError for bad input (exit 2) and RunError when a run fails
+// (exit 1); main() turns them into one line on stderr.
+#include <CLI/CLI.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "capbench/worlds/pose.hpp"
+
+namespace capbench {
+
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void add_world_commands(CLI::App& app);
+
+// "x,y,yaw" (yaw optional when allow_short) -> Pose2; throws InputError("<cli>", option, ...).
+Pose2 parse_pose(const std::string& text, const std::string& option, bool yaw_optional);
+// "a,b,c" -> numbers; throws InputError("<cli>", option, ...) unless the count is in range.
+std::vector<double> parse_numbers(const std::string& text, const std::string& option, std::size_t min_n,
+                                  std::size_t max_n);
+
+// Writes `text` to `path` atomically (temporary file, then rename); RunError on failure.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+}  // namespace capbench

@@ -1,0 +1,1 @@
+# capbench_planners: filled in by its issue.

@@ -1,0 +1,1 @@
+# capbench_sim: filled in by its issue.

@@ -1,0 +1,8 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
+add_subdirectory(worlds)
+add_subdirectory(cli)
+if(CAPBENCH_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,115 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/heightfield.hpp"
+#include "capbench/worlds/terrain_map.hpp"
+
+using namespace capbench;
+
+namespace {
+Heightfield plane_grid(double gx, double gy, int nx, int ny, double res) {
+  GridGeometry g{1.0, -2.0, res, nx, ny};
+  std::vector<double> h;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) h.push_back(0.5 + gx * g.x_of(i) + gy * g.y_of(j));
+  return Heightfield(g, h);
+}
+}  // namespace
+
+TEST(Heightfield, PlaneIsExactEverywhere) {
+  const Heightfield hf = plane_grid(0.3, -0.2, 21, 11, 0.25);
+  for (double x = 1.0; x <= hf.geometry().x_max(); x += 0.173) {
+    for (double y = -2.0; y <= hf.geometry().y_max(); y += 0.191) {
+      EXPECT_NEAR(hf.height(x, y), 0.5 + 0.3 * x - 0.2 * y, 1e-12);
+      const Eigen::Vector2d g = hf.gradient(x, y);
+      EXPECT_NEAR(g.x(), 0.3, 1e-12);
+      EXPECT_NEAR(g.y(), -0.2, 1e-12);
+      const Eigen::Vector3d n = hf.normal(x, y);
+      EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+      EXPECT_NEAR(n.x(), -0.3 / std::sqrt(1 + 0.09 + 0.04), 1e-12);
+      EXPECT_NEAR(hf.slope_rad(x, y), std::atan(std::sqrt(0.13)), 1e-12);
+    }
+  }
+}
+
+TEST(Heightfield, BilinearBetweenSamples) {
+  GridGeometry g{0, 0, 1.0, 2, 2};
+  const Heightfield hf(g, {0.0, 1.0, 2.0, 4.0});
+  EXPECT_DOUBLE_EQ(hf.height(0.5, 0.5), (0 + 1 + 2 + 4) / 4.0);
+  EXPECT_DOUBLE_EQ(hf.height(1.0, 1.0), 4.0);
+  EXPECT_DOUBLE_EQ(hf.height(5.0, -3.0), 1.0);  // clamped to the corner (1, 0)
+  EXPECT_DOUBLE_EQ(hf.z_min(), 0.0);
+  EXPECT_DOUBLE_EQ(hf.z_max(), 4.0);
+}
+
+TEST(Heightfield, RejectsNonFiniteAndBadGeometry) {
+  GridGeometry g{0, 0, 0.1, 2, 2};
+  EXPECT_THROW(Heightfield(g, {0.0, NAN, 0.0, 0.0}), InputError);
+  EXPECT_THROW(Heightfield(g, {0.0, INFINITY, 0.0, 0.0}), InputError);
+  EXPECT_THROW(Heightfield(g, {0.0, 0.0, 0.0}), InputError);
+  GridGeometry neg{0, 0, -0.1, 2, 2};
+  try {
+    Heightfield(neg, {0.0, 0.0, 0.0, 0.0}, "x.asc");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "x.asc");
+    EXPECT_EQ(e.field(), "resolution");
+  }
+}
+
+TEST(Heightfield, CropIsALocalWindowOnTheSameGrid) {
+  const Heightfield hf = plane_grid(0.1, 0.2, 101, 81, 0.1);
+  const Heightfield c = hf.crop(4.0, 1.0, 2.0, 1.0);
+  EXPECT_EQ(c.nx(), 21);
+  EXPECT_EQ(c.ny(), 11);
+  EXPECT_NEAR(c.geometry().origin_x, 3.0, 1e-12);
+  EXPECT_NEAR(c.geometry().origin_y, 0.5, 1e-12);
+  for (int j = 0; j < c.ny(); ++j)
+    for (int i = 0; i < c.nx(); ++i) EXPECT_DOUBLE_EQ(c.at(i, j), hf.height(c.geometry().x_of(i), c.geometry().y_of(j)));
+  // Clipped at the border.
+  const Heightfield e = hf.crop(1.0, -2.0, 2.0, 2.0);
+  EXPECT_NEAR(e.geometry().origin_x, 1.0, 1e-12);
+  EXPECT_EQ(e.nx(), 11);
+  EXPECT_THROW(hf.crop(100, 100, 1, 1), InputError);
+}
+
+TEST(TerrainMap, FindsTallCellsAndDistances) {
+  GridGeometry g{0, 0, 0.1, 41, 41};
+  std::vector<double> h(41 * 41, 0.0);
+  h[20 * 41 + 20] = 3.0;  // a one-sample "tree" at (2, 2)
+  const TerrainMap m(Heightfield(g, h));
+  EXPECT_EQ(m.obstacle_count(), 1u);
+  EXPECT_TRUE(m.is_obstacle(2.0, 2.0));
+  EXPECT_FALSE(m.is_obstacle(2.1, 2.0));
+  EXPECT_NEAR(m.clearance(3.0, 2.0), 1.0, 1e-9);
+  EXPECT_NEAR(m.clearance(0.0, 0.0), std::hypot(2.0, 2.0), 1e-9);
+}
+
+TEST(TerrainMap, SteepButNaturalSlopeIsNotAnObstacle) {
+  const Heightfield hf = plane_grid(std::tan(60 * M_PI / 180), 0.0, 41, 41, 0.1);
+  const TerrainMap m(hf);
+  EXPECT_EQ(m.obstacle_count(), 0u);
+  EXPECT_TRUE(std::isinf(m.clearance(1, 1)));
+}
+
+TEST(TerrainMap, ConcurrentQueriesAgree) {
+  GridGeometry g{0, 0, 0.1, 81, 81};
+  std::vector<double> h(81 * 81);
+  for (int k = 0; k < 81 * 81; ++k) h[k] = std::sin(0.05 * k) * 0.1 + (k % 97 == 0 ? 2.0 : 0.0);
+  const TerrainMap m(Heightfield(g, h));
+  double ref = 0;
+  for (int k = 0; k < 2000; ++k) ref += m.clearance(0.004 * k, 0.003 * k) + m.height(0.004 * k, 0.002 * k);
+  std::vector<double> got(4);
+  std::vector<std::thread> ts;
+  for (int t = 0; t < 4; ++t)
+    ts.emplace_back([&, t] {
+      double s = 0;
+      for (int k = 0; k < 2000; ++k) s += m.clearance(0.004 * k, 0.003 * k) + m.height(0.004 * k, 0.002 * k);
+      got[t] = s;
+    });
+  for (auto& t : ts) t.join();
+  for (double s : got) EXPECT_EQ(s, ref);
+}

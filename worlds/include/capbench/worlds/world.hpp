@@ -1,0 +1,47 @@
+#pragma once
+// A capbench world: terrain, obstacles, named tasks and the robot that drives it.
+// Built once from a strict YAML file and never changed afterwards.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "capbench/worlds/heightfield.hpp"
+#include "capbench/worlds/pose.hpp"
+
+namespace capbench {
+
+struct Tree {
+  double x = 0.0, y = 0.0;  // [m] trunk axis
+  double radius = 0.2;      // [m] trunk radius
+  double height = 5.0;      // [m] above the ground at the trunk
+  std::string mesh;         // optional mesh file (absolute path once loaded)
+};
+
+struct Task {
+  std::string name;
+  Pose2 start;
+  double goal_x = 0.0, goal_y = 0.0;
+  std::optional<double> goal_yaw;  // [rad]
+};
+
+struct World {
+  std::string name;
+  std::string file;         // the YAML it came from ("" if built in code)
+  std::string description;
+  Heightfield ground;       // bare ground, without trees
+  std::vector<Tree> trees;
+  std::vector<Task> tasks;  // the first is the default task
+  std::string robot_file;   // absolute path
+
+  const Task& task(const std::string& name) const;  // throws InputError
+  // Heights as an elevation mapper sees them: trees burnt in as tall samples.
+  Heightfield mapped_heights() const;
+  // Throws InputError(file, field, ...) when (x, y) is off the map or within
+  // `margin` [m] of a trunk.
+  void check_position(double x, double y, double margin, const std::string& field) const;
+};
+
+// Loads a world YAML file. Relative paths inside it are relative to its folder.
+World load_world(const std::string& path);
+
+}  // namespace capbench

@@ -1,0 +1,406 @@
+#include "capbench/worlds/generators.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "capbench/worlds/rng.hpp"
+#include "capbench/worlds/yaml_reader.hpp"
+
+namespace capbench {
+
+Eigen::Vector3d Surface::normal(double x, double y) const {
+  const Eigen::Vector2d g = gradient(x, y);
+  return Eigen::Vector3d(-g.x(), -g.y(), 1.0).normalized();
+}
+
+Heightfield sample_surface(const Surface& s, double size_x, double size_y, double resolution, double origin_x,
+                           double origin_y) {
+  GridGeometry g;
+  g.origin_x = origin_x;
+  g.origin_y = origin_y;
+  g.resolution = resolution;
+  g.nx = static_cast<int>(std::lround(size_x / resolution)) + 1;
+  g.ny = static_cast<int>(std::lround(size_y / resolution)) + 1;
+  std::vector<double> h(static_cast<std::size_t>(g.nx) * g.ny);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) h[static_cast<std::size_t>(j) * g.nx + i] = s.height(g.x_of(i), g.y_of(j));
+  return Heightfield(g, std::move(h));
+}
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// ---- Analytic surfaces -------------------------------------------------------
+
+class Plane final : public Surface {
+ public:
+  // slope_azimuth: direction of steepest ascent, counter-clockwise from +x.
+  Plane(double slope_rad, double azimuth_rad, double cx, double cy, double z0)
+      : gx_(std::tan(slope_rad) * std::cos(azimuth_rad)), gy_(std::tan(slope_rad) * std::sin(azimuth_rad)),
+        cx_(cx), cy_(cy), z0_(z0) {}
+  double height(double x, double y) const override { return z0_ + gx_ * (x - cx_) + gy_ * (y - cy_); }
+  Eigen::Vector2d gradient(double, double) const override { return {gx_, gy_}; }
+
+ private:
+  double gx_, gy_, cx_, cy_, z0_;
+};
+
+class Sine final : public Surface {
+ public:
+  Sine(double amplitude, double wavelength, double direction_rad)
+      : a_(amplitude), k_(2 * M_PI / wavelength), ux_(std::cos(direction_rad)), uy_(std::sin(direction_rad)) {}
+  double height(double x, double y) const override { return a_ * std::sin(k_ * (ux_ * x + uy_ * y)); }
+  Eigen::Vector2d gradient(double x, double y) const override {
+    const double c = a_ * k_ * std::cos(k_ * (ux_ * x + uy_ * y));
+    return {c * ux_, c * uy_};
+  }
+
+ private:
+  double a_, k_, ux_, uy_;
+};
+
+class GaussianHill final : public Surface {
+ public:
+  GaussianHill(double height, double sigma, double cx, double cy) : h_(height), s_(sigma), cx_(cx), cy_(cy) {}
+  double height(double x, double y) const override {
+    const double dx = x - cx_, dy = y - cy_;
+    return h_ * std::exp(-(dx * dx + dy * dy) / (2 * s_ * s_));
+  }
+  Eigen::Vector2d gradient(double x, double y) const override {
+    const double dx = x - cx_, dy = y - cy_;
+    const double z = height(x, y);
+    return {-z * dx / (s_ * s_), -z * dy / (s_ * s_)};
+  }
+
+ private:
+  double h_, s_, cx_, cy_;
+};
+
+class Saddle final : public Surface {
+ public:
+  Saddle(double curvature, double cx, double cy) : k_(curvature), cx_(cx), cy_(cy) {}
+  double height(double x, double y) const override {
+    const double dx = x - cx_, dy = y - cy_;
+    return k_ * (dx * dx - dy * dy);
+  }
+  Eigen::Vector2d gradient(double x, double y) const override { return {2 * k_ * (x - cx_), -2 * k_ * (y - cy_)}; }
+
+ private:
+  double k_, cx_, cy_;
+};
+
+// ---- Deterministic scene building blocks (arithmetic and sqrt only) -----------
+
+// Compactly supported smooth bump (1 - (r/R)^2)^3; peak slope 1.717 * height / R.
+double bump(double dx, double dy, double radius) {
+  const double u2 = (dx * dx + dy * dy) / (radius * radius);
+  if (u2 >= 1.0) return 0.0;
+  const double t = 1.0 - u2;
+  return t * t * t;
+}
+
+double dist(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
+double quintic(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+
+// Value noise on a lattice of spacing `wavelength`, in [-1, 1].
+double value_noise(double x, double y, double wavelength, std::uint64_t seed) {
+  const double u = x / wavelength, v = y / wavelength;
+  const double fu = std::floor(u), fv = std::floor(v);
+  const auto i = static_cast<std::int64_t>(fu), j = static_cast<std::int64_t>(fv);
+  const double tx = quintic(u - fu), ty = quintic(v - fv);
+  const double a = lattice_hash(i, j, seed), b = lattice_hash(i + 1, j, seed);
+  const double c = lattice_hash(i, j + 1, seed), d = lattice_hash(i + 1, j + 1, seed);
+  const double val = (1 - ty) * ((1 - tx) * a + tx * b) + ty * ((1 - tx) * c + tx * d);
+  return 2.0 * val - 1.0;
+}
+
+// Fractal sum of value noise: `octaves` layers, each half the wavelength and amplitude.
+double fbm(double x, double y, double wavelength, int octaves, std::uint64_t seed) {
+  double sum = 0.0, amp = 1.0, norm = 0.0;
+  for (int o = 0; o < octaves; ++o) {
+    sum += amp * value_noise(x, y, wavelength, Rng::mix(seed, static_cast<std::uint64_t>(o)));
+    norm += amp;
+    amp *= 0.5;
+    wavelength *= 0.5;
+  }
+  return sum / norm;
+}
+
+// Profile of a flat-topped hill flank: 1 at t <= 0, 0 at t >= 1, with a slope that
+// ramps in and out over the first and last quarter (peak slope 4/3 of the mean).
+double flank(double t) {
+  if (t <= 0.0) return 1.0;
+  if (t >= 1.0) return 0.0;
+  constexpr double a = 0.25, m = 1.0 / (1.0 - a);
+  double s;
+  if (t < a) s = m * t * t / (2 * a);
+  else if (t <= 1 - a) s = m * (a / 2 + (t - a));
+  else {
+    const double q = 1.0 - t;
+    s = 1.0 - m * q * q / (2 * a);
+  }
+  return 1.0 - s;
+}
+
+Heightfield sample_fn(const std::function<double(double, double)>& f, double sx, double sy, double res,
+                      const std::string& name) {
+  GridGeometry g;
+  g.resolution = res;
+  g.nx = static_cast<int>(std::lround(sx / res)) + 1;
+  g.ny = static_cast<int>(std::lround(sy / res)) + 1;
+  std::vector<double> h(static_cast<std::size_t>(g.nx) * g.ny);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) h[static_cast<std::size_t>(j) * g.nx + i] = f(g.x_of(i), g.y_of(j));
+  return Heightfield(g, std::move(h), name);
+}
+
+// ---- hilliness -----------------------------------------------------------------
+// A flat-topped hill whose flanks are steep (> 40 deg) towards the start and gentle
+// (< 20 deg) on a ramp that winds up from the south; between them, flanks of 25-40
+// deg where safety depends on the heading. Around it: rolling hills, bumps, potholes
+// and fine roughness, all from the seed.
+struct HillinessParams {
+  double hill_x = 24.0, hill_y = 20.0;  // [m] centre of the hill top (the default goal)
+  double hill_height = 3.0;             // [m]
+  double top_radius = 2.5;              // [m] flat top
+  double steep_span = 2.6;              // [m] horizontal run of the steepest flank
+  double gentle_span = 13.5;            // [m] horizontal run of the ramp
+  double ramp_azimuth_deg = -95.0;      // direction (from the hill centre) of the ramp
+  int ramp_sharpness = 4;                // integer exponent of the azimuth blend
+  int rolling_hills = 7;
+  double rolling_height = 0.9;          // [m] max
+  int bumps = 60;
+  double bump_height = 0.14;            // [m]
+  int potholes = 35;
+  double pothole_depth = 0.12;          // [m]
+  double roughness = 0.025;              // [m] amplitude of fine noise
+};
+
+struct BumpSpec {
+  double x, y, r, h;
+};
+
+GeneratedTerrain make_hilliness(const YamlReader& r, double sx, double sy, double res, std::uint64_t seed) {
+  HillinessParams p;
+  p.hill_x = r.get_double("hill_x", p.hill_x);
+  p.hill_y = r.get_double("hill_y", p.hill_y);
+  p.hill_height = r.get_double("hill_height", p.hill_height);
+  p.top_radius = r.get_double("top_radius", p.top_radius);
+  p.steep_span = r.get_double("steep_span", p.steep_span);
+  p.gentle_span = r.get_double("gentle_span", p.gentle_span);
+  p.ramp_azimuth_deg = r.get_double("ramp_azimuth_deg", p.ramp_azimuth_deg);
+  p.ramp_sharpness = r.get_int("ramp_sharpness", p.ramp_sharpness);
+  p.rolling_hills = r.get_int("rolling_hills", p.rolling_hills);
+  p.rolling_height = r.get_double("rolling_height", p.rolling_height);
+  p.bumps = r.get_int("bumps", p.bumps);
+  p.bump_height = r.get_double("bump_height", p.bump_height);
+  p.potholes = r.get_int("potholes", p.potholes);
+  p.pothole_depth = r.get_double("pothole_depth", p.pothole_depth);
+  p.roughness = r.get_double("roughness", p.roughness);
+  require_positive(r, "hill_height", p.hill_height);
+  require_positive(r, "top_radius", p.top_radius);
+  require_positive(r, "steep_span", p.steep_span);
+  require_positive(r, "gentle_span", p.gentle_span);
+  if (p.ramp_sharpness < 1) r.fail("ramp_sharpness", "must be >= 1");
+  for (const char* k : {"rolling_hills", "bumps", "potholes"})
+    if (r.get_int(k, 0) < 0) r.fail(k, "must be >= 0");
+
+  Rng rng(Rng::mix(seed, 0x68696c6cull));
+  const double ux = std::cos(p.ramp_azimuth_deg * kDeg), uy = std::sin(p.ramp_azimuth_deg * kDeg);
+  // Keep the features off the hill itself and its ramp, so the designed slopes hold.
+  const double hill_reach = p.top_radius + p.gentle_span;
+  auto near_hill = [&](double x, double y, double margin) {
+    const double dx = x - p.hill_x, dy = y - p.hill_y;
+    return std::sqrt(dx * dx + dy * dy) < p.top_radius + p.steep_span + margin ||
+           (dx * ux + dy * uy > 0 && std::sqrt(dx * dx + dy * dy) < hill_reach + margin);
+  };
+  std::vector<BumpSpec> hills, bumps, holes;
+  for (int k = 0, tries = 0; k < p.rolling_hills && tries < 1000; ++tries) {
+    const double x = rng.uniform(0, sx), y = rng.uniform(0, sy), rad = rng.uniform(5.0, 8.0);
+    if (near_hill(x, y, rad * 0.5)) continue;
+    hills.push_back({x, y, rad, rng.uniform(0.4, 1.0) * p.rolling_height});
+    ++k;
+  }
+  auto scatter = [&](int n, double rmin, double rmax, double hmag, std::vector<BumpSpec>& out) {
+    for (int k = 0, tries = 0; k < n && tries < 20 * n + 100; ++tries) {
+      const double x = rng.uniform(1, sx - 1), y = rng.uniform(1, sy - 1), rad = rng.uniform(rmin, rmax);
+      if (near_hill(x, y, 0.5)) continue;
+      out.push_back({x, y, rad, rng.uniform(0.6, 1.0) * hmag});
+      ++k;
+    }
+  };
+  scatter(p.bumps, 0.6, 1.1, p.bump_height, bumps);
+  scatter(p.potholes, 0.5, 0.9, p.pothole_depth, holes);
+  const std::uint64_t noise_seed = Rng::mix(seed, 0x726f756768ull);
+
+  auto f = [=](double x, double y) {
+    const double dx = x - p.hill_x, dy = y - p.hill_y;
+    const double rr = std::sqrt(dx * dx + dy * dy);
+    // Blend of the flank's horizontal run by azimuth: cos(phi - ramp) = (d . u) / |d|.
+    const double c = rr > 1e-9 ? (dx * ux + dy * uy) / rr : 1.0;
+    const double w1 = 0.5 * (1.0 + c);
+    double w = 1.0;
+    for (int e = 0; e < p.ramp_sharpness; ++e) w *= w1;
+    const double span = p.steep_span + (p.gentle_span - p.steep_span) * w;
+    double z = p.hill_height * flank((rr - p.top_radius) / span);
+    for (const auto& b : hills) z += b.h * bump(x - b.x, y - b.y, b.r);
+    for (const auto& b : bumps) z += b.h * bump(x - b.x, y - b.y, b.r);
+    for (const auto& b : holes) z -= b.h * bump(x - b.x, y - b.y, b.r);
+    z += p.roughness * fbm(x, y, 1.6, 2, noise_seed);
+    return z;
+  };
+  GeneratedTerrain out;
+  out.ground = sample_fn(f, sx, sy, res, r.file());
+  return out;
+}
+
+// ---- forest -------------------------------------------------------------------
+// Undulating ground (slopes up to about 25 deg), a few steep mounds, and trees
+// scattered with a minimum spacing, plus rows of trees across the tasks' straight
+// lines so the robot has to weave.
+GeneratedTerrain make_forest(const YamlReader& r, double sx, double sy, double res, std::uint64_t seed) {
+  const double undulation = r.get_double("undulation", 0.9);       // [m] amplitude
+  const double wavelength = r.get_double("wavelength", 9.0);       // [m]
+  const int mounds = r.get_int("mounds", 4);
+  const double mound_height = r.get_double("mound_height", 0.8);   // [m]
+  const int trees = r.get_int("trees", 40);
+  const double tree_spacing = r.get_double("tree_spacing", 2.3);   // [m] min between trunks
+  const double clear_radius = r.get_double("clear_radius", 1.5);   // [m] kept free around keep_clear points
+  require_non_negative(r, "undulation", undulation);
+  require_positive(r, "wavelength", wavelength);
+  require_positive(r, "tree_spacing", tree_spacing);
+  if (mounds < 0) r.fail("mounds", "must be >= 0");
+  if (trees < 0) r.fail("trees", "must be >= 0");
+  std::vector<std::array<double, 2>> keep_clear;
+  if (r.has("keep_clear")) {
+    const YAML::Node n = r.node()["keep_clear"];
+    r.mark_used("keep_clear");
+    if (!n.IsSequence()) r.fail("keep_clear", "expected a list of [x, y]");
+    for (std::size_t k = 0; k < n.size(); ++k) {
+      if (!n[k].IsSequence() || n[k].size() != 2) r.fail("keep_clear", "expected a list of [x, y]");
+      try {
+        keep_clear.push_back({n[k][0].as<double>(), n[k][1].as<double>()});
+      } catch (const YAML::Exception&) {
+        r.fail("keep_clear", "expected numbers");
+      }
+    }
+  }
+  // Fixed tree positions given in the file (rows across the straight lines).
+  std::vector<std::array<double, 2>> fixed;
+  if (r.has("tree_rows")) {
+    for (const auto& row : r.children("tree_rows")) {
+      const auto a = row.get_doubles("from", 2, 2);
+      const auto b = row.get_doubles("to", 2, 2);
+      const int n = row.get_int("count");
+      if (n < 1) row.fail("count", "must be >= 1");
+      row.finish();
+      for (int k = 0; k < n; ++k) {
+        const double t = n == 1 ? 0.5 : double(k) / (n - 1);
+        fixed.push_back({a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])});
+      }
+    }
+  } else {
+    r.mark_used("tree_rows");
+  }
+
+  Rng rng(Rng::mix(seed, 0x666f72657374ull));
+  std::vector<BumpSpec> mound_specs;
+  for (int k = 0; k < mounds; ++k) {
+    mound_specs.push_back({rng.uniform(3, sx - 3), rng.uniform(3, sy - 3), rng.uniform(1.6, 2.2),
+                           rng.uniform(0.7, 1.0) * mound_height});
+  }
+  const std::uint64_t ns = Rng::mix(seed, 0x67726f756e64ull);
+  auto f = [=](double x, double y) {
+    double z = undulation * fbm(x, y, wavelength, 3, ns);
+    for (const auto& m : mound_specs) z += m.h * bump(x - m.x, y - m.y, m.r);
+    return z;
+  };
+  GeneratedTerrain out;
+  out.ground = sample_fn(f, sx, sy, res, r.file());
+
+  auto free_of = [&](double x, double y, double spacing) {
+    for (const auto& c : keep_clear)
+      if (dist(x - c[0], y - c[1]) < clear_radius) return false;
+    for (const auto& t : out.trees)
+      if (dist(x - t.x, y - t.y) < spacing) return false;
+    return true;
+  };
+  for (const auto& p : fixed) {
+    if (!free_of(p[0], p[1], 0.0)) continue;
+    Tree t;
+    t.x = p[0];
+    t.y = p[1];
+    t.radius = rng.uniform(0.15, 0.28);
+    t.height = rng.uniform(4.0, 8.0);
+    out.trees.push_back(t);
+  }
+  for (int tries = 0; static_cast<int>(out.trees.size()) < trees + static_cast<int>(fixed.size()) && tries < 20000;
+       ++tries) {
+    const double x = rng.uniform(1.0, sx - 1.0), y = rng.uniform(1.0, sy - 1.0);
+    if (!free_of(x, y, tree_spacing)) continue;
+    Tree t;
+    t.x = x;
+    t.y = y;
+    t.radius = rng.uniform(0.12, 0.3);
+    t.height = rng.uniform(4.0, 9.0);
+    out.trees.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> generator_names() { return {"plane", "sine", "gaussian_hill", "saddle", "hilliness", "forest"}; }
+
+GeneratedTerrain generate_terrain(const YamlReader& r) {
+  const std::string gen = r.get_string("generator");
+  const auto size = r.get_doubles("size", 2, 2);
+  const double res = r.get_double("resolution", 0.1);
+  require_positive(r, "resolution", res);
+  if (!(size[0] > 0) || !(size[1] > 0)) r.fail("size", "both sides must be > 0");
+  if (size[0] / res > 20000 || size[1] / res > 20000) r.fail("size", "more than 20000 samples per side");
+  if (size[0] < 2 * res || size[1] < 2 * res) r.fail("size", "must span at least two samples");
+  const std::uint64_t seed = r.get_u64("seed", 1);
+  const double cx = size[0] / 2, cy = size[1] / 2;
+
+  GeneratedTerrain out;
+  std::shared_ptr<const Surface> surface;
+  if (gen == "plane") {
+    const double slope = r.get_double("slope_deg", 0.0);
+    if (!(slope >= 0.0 && slope < 89.0)) r.fail("slope_deg", "must be in [0, 89)");
+    surface = std::make_shared<Plane>(slope * kDeg, r.get_double("slope_azimuth_deg", 0.0) * kDeg, cx, cy,
+                                      r.get_double("z0", 0.0));
+  } else if (gen == "sine") {
+    const double wl = r.get_double("wavelength", 4.0);
+    require_positive(r, "wavelength", wl);
+    surface = std::make_shared<Sine>(r.get_double("amplitude", 0.3), wl, r.get_double("direction_deg", 0.0) * kDeg);
+  } else if (gen == "gaussian_hill") {
+    const double sigma = r.get_double("sigma", 2.0);
+    require_positive(r, "sigma", sigma);
+    std::vector<double> c = {cx, cy};
+    if (r.has("center")) c = r.get_doubles("center", 2, 2);
+    else r.mark_used("center");
+    surface = std::make_shared<GaussianHill>(r.get_double("height", 1.0), sigma, c[0], c[1]);
+  } else if (gen == "saddle") {
+    surface = std::make_shared<Saddle>(r.get_double("curvature", 0.05), cx, cy);
+  } else if (gen == "hilliness") {
+    out = make_hilliness(r, size[0], size[1], res, seed);
+  } else if (gen == "forest") {
+    out = make_forest(r, size[0], size[1], res, seed);
+  } else {
+    std::string known;
+    for (const auto& n : generator_names()) known += (known.empty() ? "" : ", ") + n;
+    r.fail("generator", "unknown generator '" + gen + "' (known: " + known + ")");
+  }
+  if (surface) {
+    out.surface = surface;
+    out.ground = sample_surface(*surface, size[0], size[1], res);
+  }
+  return out;
+}
+
+}  // namespace capbench

@@ -1,0 +1,54 @@
+#include "capbench/worlds/robot.hpp"
+
+#include <cmath>
+
+#include "capbench/worlds/yaml_reader.hpp"
+
+namespace capbench {
+
+double RobotSpec::roll_tip_angle() const { return std::atan2(track / 2, com_height); }
+double RobotSpec::pitch_tip_angle() const { return std::atan2(wheelbase / 2, com_height); }
+
+RobotSpec load_robot(const std::string& path) {
+  const YAML::Node root = load_yaml_file(path);
+  YamlReader r(root, path);
+  RobotSpec s;
+  s.file = path;
+  s.name = r.get_string("name", s.name);
+  auto pos = [&](const YamlReader& rd, const char* key, double& v) {
+    v = rd.get_double(key, v);
+    require_positive(rd, key, v);
+  };
+  pos(r, "body_length", s.body_length);
+  pos(r, "body_width", s.body_width);
+  pos(r, "body_height", s.body_height);
+  pos(r, "wheelbase", s.wheelbase);
+  pos(r, "track", s.track);
+  pos(r, "wheel_radius", s.wheel_radius);
+  pos(r, "wheel_width", s.wheel_width);
+  pos(r, "mass", s.mass);
+  s.payload = r.get_double("payload", s.payload);
+  require_non_negative(r, "payload", s.payload);
+  pos(r, "com_height", s.com_height);
+  pos(r, "max_speed", s.max_speed);
+  pos(r, "max_yaw_rate", s.max_yaw_rate);
+  pos(r, "max_accel", s.max_accel);
+  if (r.has("sim")) {
+    const YamlReader q = r.child("sim");
+    pos(q, "suspension_stiffness", s.sim.suspension_stiffness);
+    pos(q, "suspension_damping", s.sim.suspension_damping);
+    pos(q, "suspension_compression", s.sim.suspension_compression);
+    pos(q, "suspension_rest_length", s.sim.suspension_rest_length);
+    pos(q, "max_suspension_travel", s.sim.max_suspension_travel);
+    pos(q, "friction", s.sim.friction);
+    pos(q, "drive_time_constant", s.sim.drive_time_constant);
+    q.finish();
+  } else {
+    r.mark_used("sim");
+  }
+  r.finish();
+  if (s.com_height <= s.wheel_radius * 0.5) r.fail("com_height", "must be above half the wheel radius");
+  return s;
+}
+
+}  // namespace capbench

@@ -1,0 +1,166 @@
+#include "capbench/worlds/world.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/generators.hpp"
+#include "capbench/worlds/importers.hpp"
+#include "capbench/worlds/yaml_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace capbench {
+
+const Task& World::task(const std::string& name) const {
+  for (const auto& t : tasks)
+    if (t.name == name) return t;
+  std::string known;
+  for (const auto& t : tasks) known += (known.empty() ? "" : ", ") + t.name;
+  throw InputError(file.empty() ? name : file, "tasks", "no task named '" + name + "' (known: " + known + ")");
+}
+
+Heightfield World::mapped_heights() const {
+  const auto& g = ground.geometry();
+  std::vector<double> h = ground.data();
+  for (const auto& t : trees) {
+    const double top = ground.height(t.x, t.y) + t.height;
+    const int i0 = std::max(0, g.nearest_i(t.x - t.radius) - 1), i1 = std::min(g.nx - 1, g.nearest_i(t.x + t.radius) + 1);
+    const int j0 = std::max(0, g.nearest_j(t.y - t.radius) - 1), j1 = std::min(g.ny - 1, g.nearest_j(t.y + t.radius) + 1);
+    bool any = false;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double dx = g.x_of(i) - t.x, dy = g.y_of(j) - t.y;
+        if (dx * dx + dy * dy <= t.radius * t.radius) {
+          h[static_cast<std::size_t>(j) * g.nx + i] = std::max(h[static_cast<std::size_t>(j) * g.nx + i], top);
+          any = true;
+        }
+      }
+    if (!any) {  // a trunk thinner than the grid still shows as one sample
+      const int i = std::clamp(g.nearest_i(t.x), 0, g.nx - 1), j = std::clamp(g.nearest_j(t.y), 0, g.ny - 1);
+      h[static_cast<std::size_t>(j) * g.nx + i] = std::max(h[static_cast<std::size_t>(j) * g.nx + i], top);
+    }
+  }
+  return Heightfield(g, std::move(h), file);
+}
+
+void World::check_position(double x, double y, double margin, const std::string& field) const {
+  std::ostringstream s;
+  if (!std::isfinite(x) || !std::isfinite(y)) {
+    s << "(" << x << ", " << y << ") is not finite";
+    throw InputError(file, field, s.str());
+  }
+  const auto& g = ground.geometry();
+  if (!g.contains(x, y)) {
+    s << "(" << x << ", " << y << ") is outside the map [" << g.origin_x << ", " << g.origin_y << ", " << g.x_max()
+      << ", " << g.y_max() << "]";
+    throw InputError(file, field, s.str());
+  }
+  for (const auto& t : trees) {
+    const double d = std::sqrt((x - t.x) * (x - t.x) + (y - t.y) * (y - t.y));
+    if (d < t.radius + margin) {
+      s << "(" << x << ", " << y << ") is within " << margin << " m of the tree at (" << t.x << ", " << t.y << ")";
+      throw InputError(file, field, s.str());
+    }
+  }
+}
+
+namespace {
+
+std::string resolve(const fs::path& base, const std::string& p) {
+  fs::path q(p);
+  if (q.is_relative()) q = base / q;
+  return q.lexically_normal().string();
+}
+
+Tree read_tree(const YamlReader& r, const fs::path& base) {
+  Tree t;
+  t.x = r.get_double("x");
+  t.y = r.get_double("y");
+  t.radius = r.get_double("radius", t.radius);
+  t.height = r.get_double("height", t.height);
+  require_positive(r, "radius", t.radius);
+  require_positive(r, "height", t.height);
+  if (r.has("mesh")) t.mesh = resolve(base, r.get_string("mesh"));
+  else r.mark_used("mesh");
+  r.finish();
+  return t;
+}
+
+}  // namespace
+
+World load_world(const std::string& path) {
+  const YAML::Node root = load_yaml_file(path);
+  YamlReader r(root, path);
+  const fs::path base = fs::absolute(fs::path(path)).parent_path();
+  World w;
+  w.file = path;
+  w.name = r.get_string("name");
+  w.description = r.get_string("description", "");
+  w.robot_file = resolve(base, r.get_string("robot", "robots/scout2.yaml"));
+
+  const YamlReader t = r.child("terrain");
+  if (t.has("generator") && t.has("file")) t.fail("file", "give either 'generator' or 'file', not both");
+  if (t.has("generator")) {
+    GeneratedTerrain gen = generate_terrain(t);
+    w.ground = std::move(gen.ground);
+    w.trees = std::move(gen.trees);
+  } else if (t.has("file")) {
+    const std::string f = resolve(base, t.get_string("file"));
+    ImportOptions opt;
+    opt.format = terrain_format_from_name(t.get_string("format", "auto"), path, t.field("format"));
+    opt.resolution = t.get_double("resolution", 0.0);
+    require_non_negative(t, "resolution", opt.resolution);
+    if (t.has("size")) {
+      const auto s = t.get_doubles("size", 2, 2);
+      if (!(s[0] > 0 && s[1] > 0)) t.fail("size", "both sides must be > 0");
+      opt.size = std::array<double, 2>{s[0], s[1]};
+    } else {
+      t.mark_used("size");
+    }
+    if (t.has("z_range")) {
+      const auto z = t.get_doubles("z_range", 2, 2);
+      if (!(z[1] >= z[0])) t.fail("z_range", "max must be >= min");
+      opt.z_range = std::array<double, 2>{z[0], z[1]};
+    } else {
+      t.mark_used("z_range");
+    }
+    if (t.has("origin")) {
+      const auto o = t.get_doubles("origin", 2, 2);
+      opt.origin = std::array<double, 2>{o[0], o[1]};
+    } else {
+      t.mark_used("origin");
+    }
+    t.mark_used("source");  // provenance written by `capbench world import`
+    w.ground = import_terrain(f, opt);
+  } else {
+    t.fail("", "needs 'generator' or 'file'");
+  }
+  t.finish();
+
+  for (const auto& o : r.children("obstacles")) w.trees.push_back(read_tree(o, base));
+
+  std::set<std::string> names;
+  for (const auto& tr : r.children("tasks")) {
+    Task task;
+    task.name = tr.get_string("name");
+    if (!names.insert(task.name).second) tr.fail("name", "duplicate task name '" + task.name + "'");
+    const auto s = tr.get_doubles("start", 2, 3);
+    task.start = {s[0], s[1], s.size() > 2 ? s[2] : 0.0};
+    const auto g = tr.get_doubles("goal", 2, 3);
+    task.goal_x = g[0];
+    task.goal_y = g[1];
+    if (g.size() > 2) task.goal_yaw = g[2];
+    tr.finish();
+    const auto& geo = w.ground.geometry();
+    if (!geo.contains(task.start.x, task.start.y)) tr.fail("start", "is outside the map");
+    if (!geo.contains(task.goal_x, task.goal_y)) tr.fail("goal", "is outside the map");
+    w.tasks.push_back(task);
+  }
+  r.finish();
+  return w;
+}
+
+}  // namespace capbench

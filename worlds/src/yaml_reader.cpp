@@ -1,0 +1,194 @@
+#include "capbench/worlds/yaml_reader.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace capbench {
+
+YAML::Node load_yaml_file(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path, "", "file not found");
+  if (std::filesystem::is_directory(path)) throw InputError(path, "", "is a directory, expected a YAML file");
+  try {
+    YAML::Node n = YAML::LoadFile(path);
+    if (!n.IsDefined() || n.IsNull()) throw InputError(path, "", "empty YAML document");
+    return n;
+  } catch (const YAML::ParserException& e) {
+    throw InputError(path, "", "YAML syntax error: " + e.msg, e.mark.line + 1);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path, "", "cannot be read");
+  }
+}
+
+YamlReader::YamlReader(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
+      used_(std::make_shared<std::set<std::string>>()) {
+  if (!node_.IsMap()) {
+    throw InputError(file_, path_.empty() ? "<root>" : path_, "expected a mapping", line());
+  }
+}
+
+std::string YamlReader::field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+int YamlReader::line() const {
+  const auto m = node_.Mark();
+  return m.line >= 0 ? m.line + 1 : 0;
+}
+
+bool YamlReader::has(const std::string& key) const { return node_[key].IsDefined() && !node_[key].IsNull(); }
+
+void YamlReader::fail(const std::string& key, const std::string& rule) const {
+  int ln = line();
+  if (!key.empty() && node_[key].IsDefined()) {
+    const auto m = node_[key].Mark();
+    if (m.line >= 0) ln = m.line + 1;
+  }
+  throw InputError(file_, key.empty() ? path_ : field(key), rule, ln);
+}
+
+YAML::Node YamlReader::get(const std::string& key) const {
+  used_->insert(key);
+  YAML::Node n = node_[key];
+  if (!n.IsDefined() || n.IsNull()) fail(key, "required field is missing");
+  return n;
+}
+
+void YamlReader::mark_used(const std::string& key) const { used_->insert(key); }
+
+namespace {
+double scalar_double(const YamlReader& r, const std::string& key, const YAML::Node& n) {
+  if (!n.IsScalar()) r.fail(key, "expected a number");
+  double v = 0.0;
+  const std::string s = n.Scalar();
+  try {
+    std::size_t pos = 0;
+    v = std::stod(s, &pos);
+    if (pos != s.size()) r.fail(key, "expected a number, got '" + s + "'");
+  } catch (const std::invalid_argument&) {
+    r.fail(key, "expected a number, got '" + s + "'");
+  } catch (const std::out_of_range&) {
+    r.fail(key, "number out of range: '" + s + "'");
+  }
+  if (!std::isfinite(v)) r.fail(key, "must be finite, got '" + s + "'");
+  return v;
+}
+}  // namespace
+
+double YamlReader::get_double(const std::string& key) const { return scalar_double(*this, key, get(key)); }
+double YamlReader::get_double(const std::string& key, double def) const {
+  used_->insert(key);
+  return has(key) ? get_double(key) : def;
+}
+
+int YamlReader::get_int(const std::string& key) const {
+  const YAML::Node n = get(key);
+  const double v = scalar_double(*this, key, n);
+  if (v != std::floor(v) || std::fabs(v) > 2e9) fail(key, "expected an integer, got '" + n.Scalar() + "'");
+  return static_cast<int>(v);
+}
+int YamlReader::get_int(const std::string& key, int def) const {
+  used_->insert(key);
+  return has(key) ? get_int(key) : def;
+}
+
+std::uint64_t YamlReader::get_u64(const std::string& key, std::uint64_t def) const {
+  used_->insert(key);
+  if (!has(key)) return def;
+  const YAML::Node n = get(key);
+  if (!n.IsScalar()) fail(key, "expected a non-negative integer");
+  const std::string s = n.Scalar();
+  if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) {
+    fail(key, "expected a non-negative integer, got '" + s + "'");
+  }
+  try {
+    return std::stoull(s);
+  } catch (const std::exception&) {
+    fail(key, "integer out of range: '" + s + "'");
+  }
+}
+
+bool YamlReader::get_bool(const std::string& key, bool def) const {
+  used_->insert(key);
+  if (!has(key)) return def;
+  const YAML::Node n = get(key);
+  if (!n.IsScalar()) fail(key, "expected true or false");
+  const std::string s = n.Scalar();
+  if (s == "true" || s == "True" || s == "yes" || s == "on") return true;
+  if (s == "false" || s == "False" || s == "no" || s == "off") return false;
+  fail(key, "expected true or false, got '" + s + "'");
+}
+
+std::string YamlReader::get_string(const std::string& key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsScalar()) fail(key, "expected a string");
+  return n.Scalar();
+}
+std::string YamlReader::get_string(const std::string& key, const std::string& def) const {
+  used_->insert(key);
+  return has(key) ? get_string(key) : def;
+}
+
+std::vector<double> YamlReader::get_doubles(const std::string& key, std::size_t min_n, std::size_t max_n) const {
+  const YAML::Node n = get(key);
+  if (!n.IsSequence()) fail(key, "expected a list of numbers");
+  if (n.size() < min_n || n.size() > max_n) {
+    std::ostringstream s;
+    s << "expected " << min_n;
+    if (max_n != min_n) s << " to " << max_n;
+    s << " numbers, got " << n.size();
+    fail(key, s.str());
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(scalar_double(*this, key, n[i]));
+  return out;
+}
+
+YamlReader YamlReader::child(const std::string& key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsMap()) fail(key, "expected a mapping");
+  return YamlReader(n, file_, field(key));
+}
+
+std::vector<YamlReader> YamlReader::children(const std::string& key) const {
+  used_->insert(key);
+  std::vector<YamlReader> out;
+  if (!has(key)) return out;
+  const YAML::Node n = node_[key];
+  if (!n.IsSequence()) fail(key, "expected a list");
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string p = field(key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsMap()) {
+      const auto m = n[i].Mark();
+      throw InputError(file_, p, "expected a mapping", m.line >= 0 ? m.line + 1 : line());
+    }
+    out.emplace_back(n[i], file_, p);
+  }
+  return out;
+}
+
+void YamlReader::finish() const {
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string k = it->first.Scalar();
+    if (!used_->count(k)) {
+      const auto m = it->first.Mark();
+      throw InputError(file_, field(k), "unknown key", m.line >= 0 ? m.line + 1 : line());
+    }
+  }
+}
+
+void require_positive(const YamlReader& r, const std::string& key, double v) {
+  if (!(v > 0.0)) {
+    std::ostringstream s;
+    s << "= " << v << ": must be > 0";
+    r.fail(key, s.str());
+  }
+}
+void require_non_negative(const YamlReader& r, const std::string& key, double v) {
+  if (!(v >= 0.0)) {
+    std::ostringstream s;
+    s << "= " << v << ": must be >= 0";
+    r.fail(key, s.str());
+  }
+}
+
+}  // namespace capbench
