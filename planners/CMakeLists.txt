@@ -1,1 +1,5 @@
-# capbench_planners: filled in by its issue.
+capbench_library(planners
+  SOURCES
+    src/types.cpp
+  PUBLIC_DEPS capbench::worlds
+  PRIVATE_DEPS)

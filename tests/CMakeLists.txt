@@ -1,7 +1,11 @@
 include(GoogleTest)
 find_package(GTest REQUIRED)
-add_subdirectory(worlds)
-add_subdirectory(cli)
+# One folder per library, mirroring the source tree; each registers its own tests.
+foreach(part worlds sim render planners baselines experiments cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
 if(CAPBENCH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

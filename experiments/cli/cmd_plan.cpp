@@ -1,0 +1,8 @@
+// capbench plan: registered here by issue 4; until then the subcommand does not exist.
+#include "capbench/experiments/cli.hpp"
+
+namespace capbench {
+
+void add_plan_commands(CLI::App&) {}
+
+}  // namespace capbench
