@@ -10,9 +10,14 @@ function(capbench_warnings target)
   endif()
 endfunction()
 
-# capbench_library(<folder> SOURCES ... DEPS ...) -> target capbench_<folder>, alias capbench::<folder>.
+# capbench_library(<folder> [SOURCES ...] PUBLIC_DEPS ... PRIVATE_DEPS ...) -> target
+# capbench_<folder>, alias capbench::<folder>. Without SOURCES, every src/*.cpp of the
+# folder is compiled (re-globbed at build time), so adding a file needs no CMake edit.
 function(capbench_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT ARG_SOURCES)
+    file(GLOB ARG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+  endif()
   add_library(capbench_${name} ${ARG_SOURCES})
   add_library(capbench::${name} ALIAS capbench_${name})
   target_include_directories(capbench_${name} PUBLIC
@@ -32,4 +37,14 @@ function(capbench_test name)
     CAPBENCH_CLI_PATH="$<TARGET_FILE:capbench>")
   capbench_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "CAPBENCH_SOURCE_DIR=${CAPBENCH_SOURCE_DIR}")
+endfunction()
+
+# capbench_test_folder(<part> DEPS ...): every test_*.cpp in the current folder becomes
+# one GoogleTest executable test_<part>.
+function(capbench_test_folder part)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+  if(srcs)
+    capbench_test(test_${part} SOURCES ${srcs} DEPS ${ARG_DEPS})
+  endif()
 endfunction()

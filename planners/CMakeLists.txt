@@ -1,5 +1,3 @@
 capbench_library(planners
-  SOURCES
-    src/types.cpp
-  PUBLIC_DEPS capbench::worlds
-  PRIVATE_DEPS)
+  PUBLIC_DEPS capbench::worlds Eigen3::Eigen
+  PRIVATE_DEPS Ceres::ceres)

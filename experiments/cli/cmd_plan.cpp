@@ -3,6 +3,6 @@
 
 namespace capbench {
 
-void add_plan_commands(CLI::App&) {}
+void add_plan_command(CLI::App&) {}
 
 }  // namespace capbench

@@ -9,7 +9,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "capbench 0.1.0");
   capbench::add_world_commands(app);
   capbench::add_drive_command(app);
-  capbench::add_plan_commands(app);
+  capbench::add_plan_command(app);
+  capbench::add_path_command(app);
+  capbench::add_episode_commands(app);
   capbench::add_render_command(app);
   try {
     app.parse(argc, argv);

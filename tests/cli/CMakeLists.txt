@@ -1,4 +1,2 @@
-capbench_test(test_cli
-  SOURCES test_cli_world.cpp
-  DEPS capbench::worlds nlohmann_json::nlohmann_json)
+capbench_test_folder(cli DEPS capbench::worlds nlohmann_json::nlohmann_json)
 add_dependencies(test_cli capbench)

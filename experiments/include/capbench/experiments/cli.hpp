@@ -17,7 +17,9 @@ class RunError : public std::runtime_error {
 
 void add_world_commands(CLI::App& app);   // cmd_world.cpp: world info|import|export
 void add_drive_command(CLI::App& app);    // cmd_drive.cpp: drive (issue 3)
-void add_plan_commands(CLI::App& app);    // cmd_plan.cpp: plan, path (issues 4, 6)
+void add_plan_command(CLI::App& app);     // cmd_plan.cpp: plan (issue 4)
+void add_path_command(CLI::App& app);     // cmd_path.cpp: path (issue 6)
+void add_episode_commands(CLI::App& app); // cmd_episode.cpp: episode (issue 5)
 void add_render_command(CLI::App& app);   // cmd_render.cpp: render (issue 9)
 
 // "x,y,yaw" (yaw optional when allow_short) -> Pose2; throws InputError("<cli>", option, ...).
