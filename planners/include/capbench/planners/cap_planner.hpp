@@ -1,0 +1,73 @@
+#pragma once
+// The Capsizing-Aware Planner (Section II, Alg. 1 of the paper): a timed elastic band
+// on the ground normal field of the local map, with the capsizing-safety term
+//     f_theta(s_i) = | wrap(theta_i - theta_c(x_i, y_i)) |^2
+// toward the centre theta_c of the nearest traversable heading interval. theta_c
+// depends on the pose position through the normal field; it is held constant while LM
+// runs and recomputed every outer iteration (as TEB does for obstacles), so the term
+// acts on the heading only. Zero where every heading is traversable; where none is,
+// the residual adds a finite constant (none_penalty) to the pull toward the least bad
+// heading, never infinity or NaN.
+#include <string>
+#include <vector>
+
+#include "capbench/planners/ground_normal_field.hpp"
+#include "capbench/planners/robot_model.hpp"
+#include "capbench/planners/teb_core.hpp"
+#include "capbench/planners/types.hpp"
+
+namespace capbench {
+
+class YamlReader;
+
+struct CapConfig {
+  TebConfig teb;                 // keys without prefix: cap.dt_ref, cap.v_max, ...
+  GroundNormalFieldConfig gnf;   // cap.variogram_range_cells
+  double w_capsize = 100.0;      // gamma_Theta of Eq. 19 [1/rad^2]
+  double none_penalty = 10.0;    // [rad^2] added where no heading is traversable
+  // Goals outside the local map are clamped to `goal_margin` [m] inside its edge.
+  double goal_margin = 0.3;
+
+  // --set KEY=VALUE; KEY as above without "cap.". Throws
+  // InputError("<cli>", "cap.KEY", rule) for an unknown key or a bad value.
+  void set(const std::string& key, const std::string& value);
+  // Throws InputError("<config>", "cap.<field>", rule).
+  void validate() const;
+  // Keys as in set(); unknown keys are an error.
+  static CapConfig from_yaml(const YamlReader& r);
+  static std::vector<std::string> keys();
+};
+
+// Per-pose diagnostics of the last plan.
+struct CapPoseInfo {
+  double t = 0.0;       // [s] from the first pose
+  double z = 0.0;       // [m]
+  double roll = 0.0, pitch = 0.0;  // [rad]
+  double H = 1.0;       // Eq. 8 generalised: 1 traversable, 0 not
+  double stability_margin = 0.0;  // [rad], Eq. 1
+};
+
+class CapPlanner final : public LocalPlanner {
+ public:
+  CapPlanner(const RobotModel& model, const CapConfig& config);
+
+  std::string name() const override { return "cap"; }
+  PlanResult plan(const PlanningProblem& problem) override;
+  void reset() override;
+
+  const std::vector<CapPoseInfo>& diagnostics() const { return diag_; }
+  const CapConfig& config() const { return cfg_; }
+  const RobotModel& model() const { return model_; }
+  // Timings of the last plan [ms]: normal field construction and optimisation.
+  double field_ms() const { return field_ms_; }
+  double solve_ms() const { return solve_ms_; }
+
+ private:
+  RobotModel model_;
+  CapConfig cfg_;
+  TebCore core_;
+  std::vector<CapPoseInfo> diag_;
+  double field_ms_ = 0.0, solve_ms_ = 0.0;
+};
+
+}  // namespace capbench

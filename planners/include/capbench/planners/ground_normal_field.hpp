@@ -1,0 +1,56 @@
+#pragma once
+// Ground normal field F_GN (Eq. 10-16 of the paper): a continuous (z, normal) anywhere
+// in the local map.
+//
+// Per cell (grid sample) a height and a unit normal come from an SVD plane fit of the
+// 3x3 samples around it (clamped at the map border). Between cells, every channel
+// (z, nx, ny, nz) is predicted by textbook ordinary Kriging over the 3x3 cells around
+// the cell containing the query, with the variogram below; the normal is then
+// renormalised. The 9 offsets are the same for every cell, so the Kriging matrix and
+// its inverse depend only on the grid geometry and are computed once; a query solves
+// only the right-hand side (which depends only on the position within the cell).
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <vector>
+
+#include "capbench/worlds/terrain_map.hpp"
+
+namespace capbench {
+
+struct GroundNormalFieldConfig {
+  // Gaussian variogram gamma(d) = sill * (1 - exp(-(d/range)^2)), nugget 0, so the
+  // predictor interpolates the cell values exactly. `range` in cell sizes [-].
+  double variogram_range_cells = 1.5;
+  // Radius of the per-cell plane fit in samples: 1 = the 3x3 samples.
+  int fit_radius = 1;
+  void validate() const;  // InputError("<config>", "gnf.<field>", rule)
+};
+
+class GroundNormalField {
+ public:
+  // Throws InputError("<map>", "heights", ...) when the map has fewer than 3x3 samples.
+  explicit GroundNormalField(const TerrainMap& local_map, const GroundNormalFieldConfig& config = {});
+
+  struct Sample {
+    double z = 0.0;
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, z > 0
+  };
+  // Queries clamp (x, y) into the map.
+  Sample at(double x, double y) const;
+
+  // Per-cell values (the SVD fit) at sample (i, j).
+  double cell_z(int i, int j) const { return cz_[idx(i, j)]; }
+  Eigen::Vector3d cell_normal(int i, int j) const { return cn_[idx(i, j)]; }
+  const GridGeometry& geometry() const { return g_; }
+
+ private:
+  std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * g_.nx + i; }
+  double gamma(double d) const;
+  GridGeometry g_;
+  GroundNormalFieldConfig cfg_;
+  std::vector<double> cz_;
+  std::vector<Eigen::Vector3d> cn_;
+  Eigen::Matrix<double, 10, 10> kinv_;  // inverse of the ordinary-Kriging matrix (9 + Lagrange)
+};
+
+}  // namespace capbench

@@ -1,0 +1,120 @@
+#pragma once
+// A timed elastic band (Roesmann et al.) solved by Levenberg-Marquardt in Ceres: the
+// core shared by CAP and the TEB baseline (CAP = this core + terrain terms added
+// through TebTermHook).
+//
+// The band is poses s_1..s_n (x, y, yaw) and time gaps dT_1..dT_{n-1}. Every term is a
+// weighted squared penalty (soft constraint): total time, non-holonomic kinematics
+// (the segment direction bisects the two headings), forward drive, linear and angular
+// velocity and acceleration limits as hinge penalties with margin epsilon, clearance
+// from the map's obstacle cells, and attraction to via points of a global path. Each
+// outer iteration resizes the band (dt_ref with hysteresis), re-associates obstacles
+// and via points with poses (they are held constant while LM runs, as in TEB), lets
+// the hook refresh its per-pose data, then runs `inner_iterations` LM steps.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "capbench/planners/types.hpp"
+
+namespace ceres {
+class Problem;
+}
+
+namespace capbench {
+
+class YamlReader;
+
+struct TebConfig {
+  // Band resizing [s]: split gaps above 2*dt_ref, merge gaps below dt_ref - hysteresis.
+  double dt_ref = 0.3;
+  double dt_hysteresis = 0.1;
+  int min_poses = 3;
+  int max_poses = 200;
+  int outer_iterations = 4;  // resize + re-associate, then LM
+  int inner_iterations = 5;  // LM iterations per outer iteration
+  // Limits (the paper's v_max and a_max) [m/s, m/s^2, rad/s, rad/s^2].
+  double v_max = 0.8;
+  double v_max_backwards = 0.2;
+  double omega_max = 1.0;
+  double a_max = 0.5;
+  double alpha_max = 1.0;
+  // Hinge margin: a bound b is penalised from b - epsilon on, so the optimum stays
+  // inside the bound despite the soft weights [same units as each bound].
+  double penalty_epsilon = 0.05;
+  // Clearance [m] from the robot centre to the nearest obstacle sample centre: the
+  // Scout's half width 0.35 m plus a 0.15 m margin.
+  double min_obstacle_dist = 0.5;
+  // Via points are taken from the global path every `via_spacing` [m].
+  double via_spacing = 0.5;
+  // Weights (TEB's defaults, except where the paper's limits need more).
+  double w_time = 1.0;
+  double w_kinematics_nh = 1000.0;
+  double w_kinematics_forward = 1.0;
+  double w_velocity = 2.0;
+  double w_omega = 1.0;
+  double w_acceleration = 1.0;
+  double w_alpha = 1.0;
+  double w_obstacle = 50.0;
+  double w_obstacle_growth = 2.0;  // the obstacle weight is multiplied by this each outer round
+  double w_via = 1.0;
+  // Warm start: drop poses within this distance [m] behind the robot's projection.
+  double prune_distance = 0.0;
+  // Replan from scratch (LineToGoal) when the goal moved more than this [m].
+  double goal_jump = 1.0;
+
+  // InputError("<config>", prefix + "." + field, rule) for a bad value.
+  void validate(const std::string& prefix) const;
+};
+
+// Poses as raw arrays so Ceres can use them as parameter blocks in place.
+struct Band {
+  std::vector<std::array<double, 3>> poses;  // x [m], y [m], yaw [rad]
+  std::vector<double> dt;                    // [s], size poses.size() - 1
+  std::size_t size() const { return poses.size(); }
+  TimedTrajectory to_trajectory() const;
+};
+
+// Extension point for extra per-pose terms (CAP's capsizing term).
+class TebTermHook {
+ public:
+  virtual ~TebTermHook() = default;
+  // Once per outer iteration, after resizing: refresh per-pose data (e.g. theta_c).
+  virtual void prepare(const Band& band) = 0;
+  // Add residual blocks on band.poses[k].data() (3 doubles each) and band.dt[k].data().
+  // Poses 0 and n-1 may be held constant by the core.
+  virtual void add_terms(ceres::Problem& problem, Band& band) = 0;
+};
+
+struct TebSolveInfo {
+  int lm_iterations = 0;
+  double final_cost = 0.0;
+  bool numerical_failure = false;
+};
+
+class TebCore {
+ public:
+  explicit TebCore(const TebConfig& config);
+
+  const TebConfig& config() const { return cfg_; }
+  const Band& band() const { return band_; }
+  Band& band() { return band_; }
+  void reset() { band_ = {}; }
+
+  // Warm start from the previous band when it exists and the goal has not jumped:
+  // prune poses behind the robot, replace the first by the robot's pose and the last
+  // by the goal; otherwise LineToGoal (poses spaced v_max * dt_ref along the line).
+  void initialise(const RobotState& state, const Pose2& goal, bool goal_yaw_fixed);
+  // Runs the outer iterations. `hook` may be null (plain TEB).
+  TebSolveInfo optimise(const PlanningProblem& problem, bool goal_yaw_fixed, TebTermHook* hook);
+
+  // Band resizing (exposed for tests).
+  void resize();
+
+ private:
+  TebConfig cfg_;
+  Band band_;
+  double last_goal_x_ = 0.0, last_goal_y_ = 0.0;
+};
+
+}  // namespace capbench
