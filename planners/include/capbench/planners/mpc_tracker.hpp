@@ -61,8 +61,9 @@ MpcReference sample_reference(const TimedTrajectory& traj, double t0, const MpcC
 // analytic Jacobian against finite differences; MpcTracker wraps it for Ceres.
 class MpcResiduals {
  public:
-  // pose: the robot now; prev_v/prev_omega: the command applied until now.
-  MpcResiduals(const MpcConfig& cfg, const MpcReference& ref, const Pose2& pose, double prev_v, double prev_omega);
+  // pose: the robot now. The rate bound between the previous command and u(0) is a
+  // box bound of the solve, so it does not appear here.
+  MpcResiduals(const MpcConfig& cfg, const MpcReference& ref, const Pose2& pose);
 
   int num_parameters() const { return 2 * n_; }  // u = (v_0, omega_0, v_1, omega_1, ...)
   int num_residuals() const { return 3 * n_ + 2 * n_ + 2 * (n_ - 1); }
@@ -76,7 +77,6 @@ class MpcResiduals {
   int n_;
   MpcConfig cfg_;
   MpcReference ref_;
-  double prev_v_, prev_omega_;
   std::vector<double> e0_;
 };
 

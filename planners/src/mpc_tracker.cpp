@@ -1,0 +1,243 @@
+#include "capbench/planners/mpc_tracker.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <sstream>
+
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+namespace {
+
+void require(bool ok, const std::string& file, const std::string& field, double value, const std::string& rule) {
+  if (ok) return;
+  std::ostringstream s;
+  s << value << ": " << rule;
+  throw InputError(file, field, s.str());
+}
+
+}  // namespace
+
+void MpcConfig::validate(const std::string& file, const std::string& prefix) const {
+  const auto f = [&](const char* name) { return prefix + "." + name; };
+  require(horizon >= 1 && horizon <= 200, file, f("horizon"), horizon, "must be in [1, 200]");
+  require(std::isfinite(dt) && dt > 0, file, f("dt"), dt, "must be > 0");
+  require(std::isfinite(q_xy) && q_xy >= 0, file, f("q_xy"), q_xy, "must be >= 0");
+  require(std::isfinite(q_yaw) && q_yaw >= 0, file, f("q_yaw"), q_yaw, "must be >= 0");
+  // R > 0 keeps the least-squares problem well posed where the reference stands still.
+  require(std::isfinite(r_v) && r_v > 0, file, f("r_v"), r_v, "must be > 0");
+  require(std::isfinite(r_omega) && r_omega > 0, file, f("r_omega"), r_omega, "must be > 0");
+  require(std::isfinite(v_max) && v_max > 0, file, f("v_max"), v_max, "must be > 0");
+  require(std::isfinite(v_min) && v_min <= 0, file, f("v_min"), v_min, "must be <= 0");
+  require(std::isfinite(omega_max) && omega_max > 0, file, f("omega_max"), omega_max, "must be > 0");
+  require(std::isfinite(accel_max) && accel_max > 0, file, f("accel_max"), accel_max, "must be > 0");
+  require(std::isfinite(yaw_accel_max) && yaw_accel_max > 0, file, f("yaw_accel_max"), yaw_accel_max, "must be > 0");
+  require(std::isfinite(rate_weight) && rate_weight >= 0, file, f("rate_weight"), rate_weight, "must be >= 0");
+  require(max_iterations >= 1, file, f("max_iterations"), max_iterations, "must be >= 1");
+}
+
+MpcReference sample_reference(const TimedTrajectory& traj, double t0, const MpcConfig& cfg) {
+  assert(!traj.empty());
+  MpcReference r;
+  const int n = cfg.horizon;
+  r.poses.reserve(n + 1);
+  for (int k = 0; k <= n; ++k) r.poses.push_back(traj.at_time(t0 + k * cfg.dt));
+  for (int k = 0; k < n; ++k) {
+    const Pose2& a = r.poses[k];
+    const Pose2& b = r.poses[k + 1];
+    // Projected on the heading, so that a reference that backs up asks for v < 0.
+    r.v.push_back(((b.x - a.x) * std::cos(a.yaw) + (b.y - a.y) * std::sin(a.yaw)) / cfg.dt);
+    r.omega.push_back(wrap_angle(b.yaw - a.yaw) / cfg.dt);
+  }
+  return r;
+}
+
+MpcResiduals::MpcResiduals(const MpcConfig& cfg, const MpcReference& ref, const Pose2& pose)
+    : n_(cfg.horizon), cfg_(cfg), ref_(ref) {
+  assert(static_cast<int>(ref.poses.size()) == n_ + 1 && static_cast<int>(ref.v.size()) == n_);
+  const Pose2& r0 = ref.poses.front();
+  e0_ = {pose.x - r0.x, pose.y - r0.y, wrap_angle(pose.yaw - r0.yaw)};
+}
+
+std::vector<double> MpcResiduals::predicted_errors(const double* u) const {
+  std::vector<double> out(3 * n_);
+  double e[3] = {e0_[0], e0_[1], e0_[2]};
+  const double T = cfg_.dt;
+  for (int k = 0; k < n_; ++k) {
+    const double c = std::cos(ref_.poses[k].yaw), s = std::sin(ref_.poses[k].yaw);
+    const double vr = ref_.v[k];
+    const double dv = u[2 * k] - vr, dw = u[2 * k + 1] - ref_.omega[k];
+    const double ex = e[0] - vr * s * T * e[2] + c * T * dv;
+    const double ey = e[1] + vr * c * T * e[2] + s * T * dv;
+    const double eth = e[2] + T * dw;
+    e[0] = ex, e[1] = ey, e[2] = eth;
+    out[3 * k] = ex, out[3 * k + 1] = ey, out[3 * k + 2] = eth;
+  }
+  return out;
+}
+
+void MpcResiduals::evaluate(const double* u, double* res, double* jac) const {
+  const int np = num_parameters();
+  const int nr = num_residuals();
+  const double T = cfg_.dt;
+  const double sq_xy = std::sqrt(cfg_.q_xy), sq_yaw = std::sqrt(cfg_.q_yaw);
+  const double sr_v = std::sqrt(cfg_.r_v), sr_w = std::sqrt(cfg_.r_omega);
+  const double sw = std::sqrt(cfg_.rate_weight);
+  if (jac) std::fill(jac, jac + static_cast<std::size_t>(nr) * np, 0.0);
+
+  // Forward recursion of the error and of its sensitivity de/du (3 x np).
+  double e[3] = {e0_[0], e0_[1], e0_[2]};
+  std::vector<double> de(3 * static_cast<std::size_t>(np), 0.0), de_next(de.size());
+  for (int k = 0; k < n_; ++k) {
+    const double c = std::cos(ref_.poses[k].yaw), s = std::sin(ref_.poses[k].yaw);
+    const double vr = ref_.v[k];
+    const double a02 = -vr * s * T, a12 = vr * c * T;
+    const double dv = u[2 * k] - vr, dw = u[2 * k + 1] - ref_.omega[k];
+    const double ex = e[0] + a02 * e[2] + c * T * dv;
+    const double ey = e[1] + a12 * e[2] + s * T * dv;
+    const double eth = e[2] + T * dw;
+    e[0] = ex, e[1] = ey, e[2] = eth;
+    res[3 * k] = sq_xy * ex;
+    res[3 * k + 1] = sq_xy * ey;
+    res[3 * k + 2] = sq_yaw * eth;
+    if (jac) {
+      for (int j = 0; j < np; ++j) {
+        de_next[j] = de[j] + a02 * de[2 * np + j];
+        de_next[np + j] = de[np + j] + a12 * de[2 * np + j];
+        de_next[2 * np + j] = de[2 * np + j];
+      }
+      de_next[2 * k] += c * T;
+      de_next[np + 2 * k] += s * T;
+      de_next[2 * np + 2 * k + 1] += T;
+      de.swap(de_next);
+      for (int j = 0; j < np; ++j) {
+        jac[(3 * k) * np + j] = sq_xy * de[j];
+        jac[(3 * k + 1) * np + j] = sq_xy * de[np + j];
+        jac[(3 * k + 2) * np + j] = sq_yaw * de[2 * np + j];
+      }
+    }
+  }
+
+  const int r0 = 3 * n_;
+  for (int k = 0; k < n_; ++k) {
+    res[r0 + 2 * k] = sr_v * (u[2 * k] - ref_.v[k]);
+    res[r0 + 2 * k + 1] = sr_w * (u[2 * k + 1] - ref_.omega[k]);
+    if (jac) {
+      jac[(r0 + 2 * k) * np + 2 * k] = sr_v;
+      jac[(r0 + 2 * k + 1) * np + 2 * k + 1] = sr_w;
+    }
+  }
+
+  // Rate hinge between consecutive steps: zero inside the bound, linear beyond it.
+  const int r1 = 5 * n_;
+  const double limit[2] = {cfg_.accel_max * T, cfg_.yaw_accel_max * T};
+  for (int k = 1; k < n_; ++k) {
+    for (int c = 0; c < 2; ++c) {
+      const double d = u[2 * k + c] - u[2 * (k - 1) + c];
+      const double excess = std::abs(d) - limit[c];
+      const int row = r1 + 2 * (k - 1) + c;
+      res[row] = excess > 0 ? sw * excess : 0.0;
+      if (jac && excess > 0) {
+        const double g = d > 0 ? sw : -sw;
+        jac[row * np + 2 * k + c] = g;
+        jac[row * np + 2 * (k - 1) + c] = -g;
+      }
+    }
+  }
+}
+
+namespace {
+
+class MpcCostFunction : public ceres::CostFunction {
+ public:
+  explicit MpcCostFunction(const MpcResiduals& r) : r_(r) {
+    set_num_residuals(r.num_residuals());
+    mutable_parameter_block_sizes()->push_back(r.num_parameters());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    r_.evaluate(parameters[0], residuals, jacobians ? jacobians[0] : nullptr);
+    return true;
+  }
+
+ private:
+  const MpcResiduals& r_;
+};
+
+}  // namespace
+
+MpcTracker::MpcTracker(const MpcConfig& cfg) : cfg_(cfg) { cfg_.validate(); }
+
+MpcCommand MpcTracker::compute(const Pose2& pose, const TimedTrajectory& traj, double t_ref, double prev_v,
+                               double prev_omega, double dt_since_last) {
+  MpcCommand out;
+  if (traj.empty()) {
+    out.message = "empty reference trajectory";
+    return out;
+  }
+  const int n = cfg_.horizon;
+  const MpcReference ref = sample_reference(traj, t_ref, cfg_);
+  const MpcResiduals residuals(cfg_, ref, pose);
+
+  // Box of inputs reachable from the previous command at each step under the rate
+  // bounds, intersected with the speed bounds. For u(0) this is the exact feasible set.
+  std::vector<double> lo(2 * n), hi(2 * n);
+  for (int k = 0; k < n; ++k) {
+    const double t = std::max(0.0, dt_since_last) + k * cfg_.dt;
+    lo[2 * k] = std::max(cfg_.v_min, prev_v - cfg_.accel_max * t);
+    hi[2 * k] = std::min(cfg_.v_max, prev_v + cfg_.accel_max * t);
+    lo[2 * k + 1] = std::max(-cfg_.omega_max, prev_omega - cfg_.yaw_accel_max * t);
+    hi[2 * k + 1] = std::min(cfg_.omega_max, prev_omega + cfg_.yaw_accel_max * t);
+    // A previous command outside the speed bounds (a changed config) leaves an empty
+    // box: pin the input to the nearest bound instead.
+    for (int c = 0; c < 2; ++c) lo[2 * k + c] = std::min(lo[2 * k + c], hi[2 * k + c]);
+  }
+
+  std::vector<double> u(2 * n);
+  const bool warm = static_cast<int>(warm_.size()) == 2 * n;
+  for (int k = 0; k < n; ++k) {
+    u[2 * k] = warm ? warm_[2 * k] : ref.v[k];
+    u[2 * k + 1] = warm ? warm_[2 * k + 1] : ref.omega[k];
+  }
+  for (int j = 0; j < 2 * n; ++j) u[j] = std::clamp(u[j], lo[j], hi[j]);
+
+  ceres::Problem::Options popt;
+  popt.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+  MpcCostFunction cost(residuals);
+  problem.AddResidualBlock(&cost, nullptr, u.data());
+  for (int j = 0; j < 2 * n; ++j) {
+    problem.SetParameterLowerBound(u.data(), j, lo[j]);
+    problem.SetParameterUpperBound(u.data(), j, hi[j]);
+  }
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_QR;
+  opt.max_num_iterations = cfg_.max_iterations;
+  opt.num_threads = 1;
+  opt.logging_type = ceres::SILENT;
+  opt.minimizer_progress_to_stdout = false;
+  opt.function_tolerance = 1e-10;
+  opt.gradient_tolerance = 1e-12;
+  opt.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, &problem, &summary);
+
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.cost = summary.final_cost;
+  const bool finite = std::all_of(u.begin(), u.end(), [](double x) { return std::isfinite(x); });
+  if (!summary.IsSolutionUsable() || !finite) {
+    warm_.clear();
+    out.message = !finite ? "non-finite MPC input" : "MPC solve failed: " + summary.message;
+    return out;
+  }
+  warm_ = u;
+  out.v = std::clamp(u[0], lo[0], hi[0]);
+  out.omega = std::clamp(u[1], lo[1], hi[1]);
+  out.ok = true;
+  return out;
+}
+
+}  // namespace capbench
