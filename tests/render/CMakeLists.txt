@@ -1,0 +1,1 @@
+capbench_test_folder(render DEPS capbench::render)
