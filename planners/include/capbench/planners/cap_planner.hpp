@@ -61,6 +61,10 @@ class CapPlanner final : public LocalPlanner {
   // Timings of the last plan [ms]: normal field construction and optimisation.
   double field_ms() const { return field_ms_; }
   double solve_ms() const { return solve_ms_; }
+  // The goal the last plan aimed at: the problem's goal, or its clamp to the local map
+  // (goal_margin inside the edge, on the line from the robot) when it lay outside.
+  const Pose2& local_goal() const { return local_goal_; }
+  bool goal_clamped() const { return goal_clamped_; }
 
  private:
   RobotModel model_;
@@ -68,6 +72,8 @@ class CapPlanner final : public LocalPlanner {
   TebCore core_;
   std::vector<CapPoseInfo> diag_;
   double field_ms_ = 0.0, solve_ms_ = 0.0;
+  Pose2 local_goal_;
+  bool goal_clamped_ = false;
 };
 
 }  // namespace capbench

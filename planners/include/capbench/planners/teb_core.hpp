@@ -47,19 +47,18 @@ struct TebConfig {
   double min_obstacle_dist = 0.5;
   // Via points are taken from the global path every `via_spacing` [m].
   double via_spacing = 0.5;
-  // Weights (TEB's defaults, except where the paper's limits need more).
+  // Weights: TEB's defaults, except velocity and acceleration (TEB: 2 and 1), which
+  // at TEB's values let the optimum overshoot v_max and a_max by 5-10 %.
   double w_time = 1.0;
   double w_kinematics_nh = 1000.0;
   double w_kinematics_forward = 1.0;
-  double w_velocity = 2.0;
+  double w_velocity = 10.0;
   double w_omega = 1.0;
-  double w_acceleration = 1.0;
+  double w_acceleration = 10.0;
   double w_alpha = 1.0;
   double w_obstacle = 50.0;
   double w_obstacle_growth = 2.0;  // the obstacle weight is multiplied by this each outer round
   double w_via = 1.0;
-  // Warm start: drop poses within this distance [m] behind the robot's projection.
-  double prune_distance = 0.0;
   // Replan from scratch (LineToGoal) when the goal moved more than this [m].
   double goal_jump = 1.0;
 
@@ -81,9 +80,9 @@ class TebTermHook {
   virtual ~TebTermHook() = default;
   // Once per outer iteration, after resizing: refresh per-pose data (e.g. theta_c).
   virtual void prepare(const Band& band) = 0;
-  // Add residual blocks on band.poses[k].data() (3 doubles each) and band.dt[k].data().
-  // Poses 0 and n-1 may be held constant by the core.
-  virtual void add_terms(ceres::Problem& problem, Band& band) = 0;
+  // Add residual blocks on band.poses[k].data() (3 doubles each) and &band.dt[k].
+  // Poses first..last (inclusive) have a free yaw; the others are held constant.
+  virtual void add_terms(ceres::Problem& problem, Band& band, std::size_t first, std::size_t last) = 0;
 };
 
 struct TebSolveInfo {

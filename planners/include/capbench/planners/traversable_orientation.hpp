@@ -45,6 +45,8 @@ class TraversableOrientation {
  private:
   double xi_ = 0.0, L_ = 0.0, grad_yaw_ = 0.0;
   double a_ = 0.0, b_ = 0.0;  // see the header comment
+  double cos_xi_ = 1.0, corner_ = 0.0;
+  bool along_ok_ = true, across_ok_ = true;  // L < l/2, L < w/2
   bool all_ = true, none_ = false;
   std::vector<std::pair<double, double>> intervals_;
 };

@@ -1,0 +1,254 @@
+#include "capbench/planners/cap_planner.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <sstream>
+#include <variant>
+
+#include "capbench/planners/se2_to_se3.hpp"
+#include "capbench/planners/stability.hpp"
+#include "capbench/planners/teb_terms.hpp"
+#include "capbench/planners/traversable_orientation.hpp"
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/yaml_reader.hpp"
+
+namespace capbench {
+
+namespace {
+
+using Field = std::variant<double*, int*>;
+
+// Every configurable field by its key, so set(), from_yaml() and keys() cannot drift apart.
+std::vector<std::pair<std::string, Field>> fields(CapConfig& c) {
+  TebConfig& t = c.teb;
+  return {{"dt_ref", &t.dt_ref},
+          {"dt_hysteresis", &t.dt_hysteresis},
+          {"min_poses", &t.min_poses},
+          {"max_poses", &t.max_poses},
+          {"outer_iterations", &t.outer_iterations},
+          {"inner_iterations", &t.inner_iterations},
+          {"v_max", &t.v_max},
+          {"v_max_backwards", &t.v_max_backwards},
+          {"omega_max", &t.omega_max},
+          {"a_max", &t.a_max},
+          {"alpha_max", &t.alpha_max},
+          {"penalty_epsilon", &t.penalty_epsilon},
+          {"min_obstacle_dist", &t.min_obstacle_dist},
+          {"via_spacing", &t.via_spacing},
+          {"w_time", &t.w_time},
+          {"w_kinematics_nh", &t.w_kinematics_nh},
+          {"w_kinematics_forward", &t.w_kinematics_forward},
+          {"w_velocity", &t.w_velocity},
+          {"w_omega", &t.w_omega},
+          {"w_acceleration", &t.w_acceleration},
+          {"w_alpha", &t.w_alpha},
+          {"w_obstacle", &t.w_obstacle},
+          {"w_obstacle_growth", &t.w_obstacle_growth},
+          {"w_via", &t.w_via},
+          {"goal_jump", &t.goal_jump},
+          {"w_capsize", &c.w_capsize},
+          {"none_penalty", &c.none_penalty},
+          {"goal_margin", &c.goal_margin},
+          {"variogram_range_cells", &c.gnf.variogram_range_cells},
+          {"fit_radius", &c.gnf.fit_radius}};
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CAP's extension of the TEB core: f_theta per free pose, theta_c refreshed from the
+// normal field each outer iteration.
+class CapsizeHook final : public TebTermHook {
+ public:
+  CapsizeHook(const GroundNormalField& f, const RobotModel& m, const CapConfig& c) : field_(f), model_(m), cfg_(c) {}
+
+  void prepare(const Band& band) override {
+    theta_c_.assign(band.size(), 0.0);
+    kind_.assign(band.size(), 0);
+    for (std::size_t k = 0; k < band.size(); ++k) {
+      const auto& p = band.poses[k];
+      const TraversableOrientation to(field_.at(p[0], p[1]).normal, model_);
+      kind_[k] = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
+      theta_c_[k] = to.theta_c(p[2]);
+    }
+  }
+
+  void add_terms(ceres::Problem& problem, Band& band, std::size_t first, std::size_t last) override {
+    const double sw = std::sqrt(cfg_.w_capsize);
+    const double s_none = std::sqrt(cfg_.w_capsize * cfg_.none_penalty);
+    for (std::size_t k = first; k <= last && k < band.size(); ++k) {
+      if (kind_[k] == 0) continue;  // every heading traversable: f_theta = 0
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<teb_terms::CapsizeTerm, 2, 3>(
+                                   new teb_terms::CapsizeTerm{sw, theta_c_[k], kind_[k] == 2 ? s_none : 0.0}),
+                               nullptr, band.poses[k].data());
+    }
+  }
+
+ private:
+  const GroundNormalField& field_;
+  const RobotModel& model_;
+  const CapConfig& cfg_;
+  std::vector<double> theta_c_;
+  std::vector<int> kind_;
+};
+
+}  // namespace
+
+std::vector<std::string> CapConfig::keys() {
+  CapConfig c;
+  std::vector<std::string> out;
+  for (const auto& [k, f] : fields(c)) out.push_back(k);
+  return out;
+}
+
+void CapConfig::validate() const {
+  teb.validate("cap");
+  gnf.validate();
+  const auto nonneg = [](const char* f, double v) {
+    if (!std::isfinite(v) || v < 0.0) {
+      std::ostringstream s;
+      s << v << ": must be >= 0";
+      throw InputError("<config>", std::string("cap.") + f, s.str());
+    }
+  };
+  nonneg("w_capsize", w_capsize);
+  nonneg("none_penalty", none_penalty);
+  nonneg("goal_margin", goal_margin);
+}
+
+void CapConfig::set(const std::string& key, const std::string& value) {
+  CapConfig copy = *this;
+  auto fs = fields(copy);
+  const auto it = std::find_if(fs.begin(), fs.end(), [&](const auto& f) { return f.first == key; });
+  if (it == fs.end()) throw InputError("<cli>", "cap." + key, "unknown key");
+  std::size_t pos = 0;
+  try {
+    if (auto* d = std::get_if<double*>(&it->second)) {
+      **d = std::stod(value, &pos);
+    } else {
+      **std::get_if<int*>(&it->second) = std::stoi(value, &pos);
+    }
+  } catch (const std::exception&) {
+    pos = 0;
+  }
+  if (pos == 0 || pos != value.size())
+    throw InputError("<cli>", "cap." + key, "'" + value + "' is not a number of the field's type");
+  try {
+    copy.validate();
+  } catch (const InputError& e) {
+    throw InputError("<cli>", e.field(), e.rule());
+  }
+  *this = copy;
+}
+
+CapConfig CapConfig::from_yaml(const YamlReader& r) {
+  CapConfig c;
+  for (auto& [k, f] : fields(c)) {
+    if (!r.has(k)) continue;
+    if (auto* d = std::get_if<double*>(&f)) {
+      **d = r.get_double(k);
+    } else {
+      **std::get_if<int*>(&f) = r.get_int(k);
+    }
+  }
+  r.finish();
+  try {
+    c.validate();
+  } catch (const InputError& e) {
+    throw InputError(r.file(), e.field(), e.rule(), r.line());
+  }
+  return c;
+}
+
+CapPlanner::CapPlanner(const RobotModel& model, const CapConfig& config)
+    : model_(model), cfg_((config.validate(), config)), core_((model.validate(), config.teb)) {}
+
+void CapPlanner::reset() {
+  core_.reset();
+  diag_.clear();
+}
+
+PlanResult CapPlanner::plan(const PlanningProblem& pb) {
+  PlanResult res;
+  diag_.clear();
+  field_ms_ = solve_ms_ = 0.0;
+  const auto& s = pb.state;
+  if (!pb.map) {
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = "no local map";
+    return res;
+  }
+  if (!std::isfinite(s.pose.x) || !std::isfinite(s.pose.y) || !std::isfinite(s.pose.yaw) || !std::isfinite(s.v) ||
+      !std::isfinite(s.omega)) {
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = "robot state is not finite";
+    return res;
+  }
+  if (!pb.map->contains(s.pose.x, s.pose.y)) {
+    std::ostringstream m;
+    m << "robot (" << s.pose.x << ", " << s.pose.y << ") is outside the local map";
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = m.str();
+    return res;
+  }
+  if (!std::isfinite(pb.goal_x) || !std::isfinite(pb.goal_y) || (pb.goal_yaw && !std::isfinite(*pb.goal_yaw))) {
+    res.status = PlanStatus::kNoSolution;
+    res.message = "goal is not finite";
+    return res;
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const GroundNormalField field(*pb.map, cfg_.gnf);
+  field_ms_ = ms_since(t0);
+
+  // A local planner sees only its map: a goal beyond it becomes the point where the
+  // line robot -> goal leaves the map (goal_margin inside the edge), heading free.
+  const GridGeometry& g = pb.map->geometry();
+  const double m = std::min({cfg_.goal_margin, 0.5 * g.size_x() - 1e-6, 0.5 * g.size_y() - 1e-6});
+  const double x0 = g.origin_x + m, x1 = g.x_max() - m, y0 = g.origin_y + m, y1 = g.y_max() - m;
+  goal_clamped_ = !(pb.goal_x >= x0 && pb.goal_x <= x1 && pb.goal_y >= y0 && pb.goal_y <= y1);
+  local_goal_ = {pb.goal_x, pb.goal_y, pb.goal_yaw.value_or(0.0)};
+  if (goal_clamped_) {
+    const double dx = pb.goal_x - s.pose.x, dy = pb.goal_y - s.pose.y;
+    double t = 1.0;
+    if (dx > 0) t = std::min(t, (x1 - s.pose.x) / dx);
+    if (dx < 0) t = std::min(t, (x0 - s.pose.x) / dx);
+    if (dy > 0) t = std::min(t, (y1 - s.pose.y) / dy);
+    if (dy < 0) t = std::min(t, (y0 - s.pose.y) / dy);
+    t = std::max(0.0, t);
+    local_goal_.x = std::clamp(s.pose.x + t * dx, x0, x1);
+    local_goal_.y = std::clamp(s.pose.y + t * dy, y0, y1);
+  }
+  const bool yaw_fixed = pb.goal_yaw.has_value() && !goal_clamped_;
+
+  const auto t1 = std::chrono::steady_clock::now();
+  core_.initialise(s, local_goal_, yaw_fixed);
+  CapsizeHook hook(field, model_, cfg_);
+  const TebSolveInfo info = core_.optimise(pb, yaw_fixed, cfg_.w_capsize > 0.0 ? &hook : nullptr);
+  solve_ms_ = ms_since(t1);
+  res.iterations = info.lm_iterations;
+  if (info.numerical_failure) {
+    res.status = PlanStatus::kNumericalFailure;
+    res.message = "the optimisation produced a non-finite band";
+    return res;
+  }
+  res.trajectory = core_.band().to_trajectory();
+  res.status = PlanStatus::kOk;
+
+  double t = 0.0;
+  const auto& poses = res.trajectory.poses;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    if (k > 0) t += res.trajectory.dt[k - 1];
+    const Pose3 p3 = map_se2_to_se3(poses[k], field, model_);
+    const TraversableOrientation to(p3.normal, model_);
+    diag_.push_back({t, p3.p.z(), p3.roll, p3.pitch, to.H(poses[k].yaw), stability_margin(p3.normal, poses[k].yaw, model_)});
+  }
+  return res;
+}
+
+}  // namespace capbench

@@ -1,0 +1,125 @@
+#include "capbench/planners/ground_normal_field.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+namespace {
+
+// Cell offsets of the Kriging support, in cell units; index k = (dj + 1) * 3 + (di + 1).
+constexpr int kOff[9][2] = {{-1, -1}, {0, -1}, {1, -1}, {-1, 0}, {0, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+
+Eigen::Vector3d upward(Eigen::Vector3d n) {
+  if (!(n.squaredNorm() > 0.0)) return Eigen::Vector3d::UnitZ();
+  n.normalize();
+  if (n.z() < 0.0) n = -n;
+  // A vertical fit (a wall) would make the tilt undefined; keep it just below 90 deg.
+  if (n.z() < 1e-3) {
+    n.z() = 1e-3;
+    n.normalize();
+  }
+  return n;
+}
+
+}  // namespace
+
+void GroundNormalFieldConfig::validate() const {
+  if (!std::isfinite(variogram_range_cells) || variogram_range_cells <= 0.0) {
+    std::ostringstream s;
+    s << variogram_range_cells << ": must be > 0";
+    throw InputError("<config>", "cap.variogram_range_cells", s.str());
+  }
+  if (fit_radius < 1 || fit_radius > 5)
+    throw InputError("<config>", "cap.fit_radius", std::to_string(fit_radius) + ": must be in [1, 5]");
+}
+
+double GroundNormalField::gamma(double d) const {
+  const double u = d / cfg_.variogram_range_cells;
+  return 1.0 - std::exp(-u * u);
+}
+
+GroundNormalField::GroundNormalField(const TerrainMap& map, const GroundNormalFieldConfig& config)
+    : g_(map.geometry()), cfg_(config) {
+  cfg_.validate();
+  if (g_.nx < 3 || g_.ny < 3) throw InputError("<map>", "heights", "the local map needs at least 3 x 3 samples");
+  const Heightfield& hf = map.heightfield();
+  const std::size_t n = static_cast<std::size_t>(g_.nx) * g_.ny;
+  cz_.resize(n);
+  cn_.resize(n);
+  const int rad = cfg_.fit_radius;
+  const double r = g_.resolution;
+  for (int j = 0; j < g_.ny; ++j) {
+    for (int i = 0; i < g_.nx; ++i) {
+      cz_[idx(i, j)] = hf.at(i, j);
+      const int i0 = std::max(0, i - rad), i1 = std::min(g_.nx - 1, i + rad);
+      const int j0 = std::max(0, j - rad), j1 = std::min(g_.ny - 1, j + rad);
+      const double cnt = static_cast<double>((i1 - i0 + 1) * (j1 - j0 + 1));
+      double mx = 0, my = 0, mz = 0;
+      for (int jj = j0; jj <= j1; ++jj)
+        for (int ii = i0; ii <= i1; ++ii) mx += ii, my += jj, mz += hf.at(ii, jj);
+      mx /= cnt, my /= cnt, mz /= cnt;
+      double sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, szz = 0;
+      for (int jj = j0; jj <= j1; ++jj) {
+        for (int ii = i0; ii <= i1; ++ii) {
+          const double dx = (ii - mx) * r, dy = (jj - my) * r, dz = hf.at(ii, jj) - mz;
+          sxx += dx * dx, syy += dy * dy, sxy += dx * dy, sxz += dx * dz, syz += dy * dz, szz += dz * dz;
+        }
+      }
+      Eigen::Vector3d nrm;
+      if (std::abs(sxy) <= 1e-12 * sxx && std::abs(sxx - syy) <= 1e-12 * sxx) {
+        // Full symmetric window: the scatter matrix is [[A,0,p],[0,A,q],[p,q,c]] and the
+        // eigenvector of its smallest eigenvalue (the plane normal of the total least
+        // squares / SVD fit) is (-p, -q, A - lambda_min) in closed form, exact on planes.
+        const double A = sxx, D = A - szz, pq = sxz * sxz + syz * syz;
+        const double S = std::sqrt(D * D + 4.0 * pq);
+        const double a_minus_l = D >= 0.0 ? 0.5 * (D + S) : (S - D > 0.0 ? 2.0 * pq / (S - D) : 0.0);
+        nrm = Eigen::Vector3d(-sxz, -syz, a_minus_l);
+      } else {
+        Eigen::Matrix3d C;
+        C << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+        nrm = es.eigenvectors().col(0);
+      }
+      cn_[idx(i, j)] = upward(nrm);
+    }
+  }
+  // Ordinary Kriging matrix of the 9 support cells plus the Lagrange row; it depends
+  // only on the grid geometry (in cell units, not even on the resolution).
+  Eigen::Matrix<double, 10, 10> K = Eigen::Matrix<double, 10, 10>::Zero();
+  for (int a = 0; a < 9; ++a) {
+    for (int b = 0; b < 9; ++b)
+      K(a, b) = gamma(std::hypot(kOff[a][0] - kOff[b][0], kOff[a][1] - kOff[b][1]));
+    K(a, 9) = K(9, a) = 1.0;
+  }
+  kinv_ = K.fullPivLu().inverse();
+}
+
+GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
+  const double r = g_.resolution;
+  x = std::clamp(x, g_.origin_x, g_.x_max());
+  y = std::clamp(y, g_.origin_y, g_.y_max());
+  const int ic = std::clamp(g_.nearest_i(x), 1, g_.nx - 2);
+  const int jc = std::clamp(g_.nearest_j(y), 1, g_.ny - 2);
+  const double qx = (x - g_.x_of(ic)) / r, qy = (y - g_.y_of(jc)) / r;
+  Eigen::Matrix<double, 10, 1> rhs;
+  for (int k = 0; k < 9; ++k) rhs(k) = gamma(std::hypot(qx - kOff[k][0], qy - kOff[k][1]));
+  rhs(9) = 1.0;
+  const Eigen::Matrix<double, 10, 1> lambda = kinv_ * rhs;
+  Sample s;
+  s.z = 0.0;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 9; ++k) {
+    const std::size_t c = idx(ic + kOff[k][0], jc + kOff[k][1]);
+    s.z += lambda(k) * cz_[c];
+    n += lambda(k) * cn_[c];
+  }
+  s.normal = upward(n);
+  return s;
+}
+
+}  // namespace capbench

@@ -1,0 +1,315 @@
+#include "capbench/planners/teb_core.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "capbench/planners/teb_terms.hpp"
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+namespace {
+
+constexpr double kMinDt = 0.01;  // [s] lower bound of a time gap: keeps every velocity finite
+
+template <typename V>
+void require(bool ok, const std::string& prefix, const char* field, V v, const char* rule) {
+  if (ok) return;
+  std::ostringstream s;
+  s << v << ": " << rule;
+  throw InputError("<config>", prefix + "." + field, s.str());
+}
+
+}  // namespace
+
+void TebConfig::validate(const std::string& p) const {
+  const auto pos = [&](const char* f, double v) { require(std::isfinite(v) && v > 0.0, p, f, v, "must be > 0"); };
+  const auto nonneg = [&](const char* f, double v) {
+    require(std::isfinite(v) && v >= 0.0, p, f, v, "must be >= 0");
+  };
+  pos("dt_ref", dt_ref);
+  nonneg("dt_hysteresis", dt_hysteresis);
+  require(dt_hysteresis < dt_ref, p, "dt_hysteresis", dt_hysteresis, "must be < dt_ref");
+  require(min_poses >= 2, p, "min_poses", min_poses, "must be >= 2");
+  require(max_poses >= min_poses, p, "max_poses", max_poses, "must be >= min_poses");
+  require(outer_iterations >= 1, p, "outer_iterations", outer_iterations, "must be >= 1");
+  require(inner_iterations >= 1, p, "inner_iterations", inner_iterations, "must be >= 1");
+  pos("v_max", v_max);
+  pos("v_max_backwards", v_max_backwards);
+  pos("omega_max", omega_max);
+  pos("a_max", a_max);
+  pos("alpha_max", alpha_max);
+  nonneg("penalty_epsilon", penalty_epsilon);
+  require(penalty_epsilon < std::min({v_max, v_max_backwards, omega_max, a_max, alpha_max}), p, "penalty_epsilon",
+          penalty_epsilon, "must be below every limit");
+  nonneg("min_obstacle_dist", min_obstacle_dist);
+  pos("via_spacing", via_spacing);
+  pos("w_time", w_time);
+  pos("w_kinematics_nh", w_kinematics_nh);
+  nonneg("w_kinematics_forward", w_kinematics_forward);
+  nonneg("w_velocity", w_velocity);
+  nonneg("w_omega", w_omega);
+  nonneg("w_acceleration", w_acceleration);
+  nonneg("w_alpha", w_alpha);
+  nonneg("w_obstacle", w_obstacle);
+  require(std::isfinite(w_obstacle_growth) && w_obstacle_growth >= 1.0, p, "w_obstacle_growth", w_obstacle_growth,
+          "must be >= 1");
+  nonneg("w_via", w_via);
+  pos("goal_jump", goal_jump);
+}
+
+TimedTrajectory Band::to_trajectory() const {
+  TimedTrajectory t;
+  t.poses.reserve(poses.size());
+  for (const auto& p : poses) t.poses.push_back({p[0], p[1], wrap_angle(p[2])});
+  t.dt = dt;
+  return t;
+}
+
+TebCore::TebCore(const TebConfig& config) : cfg_(config) { cfg_.validate("teb"); }
+
+void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_yaw_fixed) {
+  const bool jumped = std::hypot(goal.x - last_goal_x_, goal.y - last_goal_y_) > cfg_.goal_jump;
+  last_goal_x_ = goal.x;
+  last_goal_y_ = goal.y;
+  const double dir = std::atan2(goal.y - state.pose.y, goal.x - state.pose.x);
+  if (band_.size() >= 2 && !jumped) {
+    // Warm start: the robot has moved along the band; drop what lies behind it.
+    std::size_t k = 0;
+    double best = std::numeric_limits<double>::infinity();
+    const std::size_t look = std::min<std::size_t>(band_.size() - 1, 10);
+    for (std::size_t i = 0; i < look; ++i) {
+      const double d = std::hypot(band_.poses[i][0] - state.pose.x, band_.poses[i][1] - state.pose.y);
+      if (d < best) best = d, k = i;
+    }
+    band_.poses.erase(band_.poses.begin(), band_.poses.begin() + static_cast<std::ptrdiff_t>(k));
+    band_.dt.erase(band_.dt.begin(), band_.dt.begin() + static_cast<std::ptrdiff_t>(k));
+    band_.poses.front() = {state.pose.x, state.pose.y, state.pose.yaw};
+    auto& last = band_.poses.back();
+    last[0] = goal.x;
+    last[1] = goal.y;
+    if (goal_yaw_fixed) last[2] = goal.yaw;
+    if (band_.size() >= 2) return;
+  }
+  // LineToGoal: poses on the straight line, placed at equal time gaps (about dt_ref)
+  // of a trapezoidal speed profile inside the limits (from the robot's speed up to
+  // v_max - epsilon, down to standstill at the goal). LM then starts from a feasible
+  // band that resizing leaves alone, so a few iterations suffice.
+  const double d = std::hypot(goal.x - state.pose.x, goal.y - state.pose.y);
+  const double vc = cfg_.v_max - cfg_.penalty_epsilon, ac = cfg_.a_max - cfg_.penalty_epsilon;
+  const double v0 = std::clamp(state.v, 0.0, vc);
+  double vp = vc;  // peak speed
+  if ((2.0 * vc * vc - v0 * v0) / (2.0 * ac) > d) vp = std::sqrt(std::max(0.0, (2.0 * ac * d + v0 * v0) / 2.0));
+  vp = std::max(vp, v0);
+  const double t_up = (vp - v0) / ac, s_up = (vp * vp - v0 * v0) / (2.0 * ac);
+  const double t_down = vp / ac, s_down = vp * vp / (2.0 * ac);
+  const double s_cruise = std::max(0.0, d - s_up - s_down);
+  const double t_cruise = vp > 0.0 ? s_cruise / vp : 0.0;
+  const double T = t_up + t_cruise + t_down;
+  const auto s_of = [&](double t) {
+    if (t <= t_up) return v0 * t + 0.5 * ac * t * t;
+    if (t <= t_up + t_cruise) return s_up + vp * (t - t_up);
+    const double td = std::min(t - t_up - t_cruise, t_down);
+    return std::min(d, s_up + s_cruise + vp * td - 0.5 * ac * td * td);
+  };
+  const int segments =
+      d > 1e-9 ? std::clamp(static_cast<int>(std::lround(T / cfg_.dt_ref)), cfg_.min_poses - 1, cfg_.max_poses - 1)
+               : cfg_.min_poses - 1;
+  const double dt = d > 1e-9 ? std::max(kMinDt, T / segments) : cfg_.dt_ref;
+  band_ = {};
+  for (int i = 0; i <= segments; ++i) {
+    const double f = d > 1e-9 ? (i == segments ? 1.0 : s_of(i * dt) / d) : static_cast<double>(i) / segments;
+    double yaw = dir;
+    if (i == 0) yaw = state.pose.yaw;
+    if (i == segments && goal_yaw_fixed) yaw = goal.yaw;
+    band_.poses.push_back({state.pose.x + f * (goal.x - state.pose.x), state.pose.y + f * (goal.y - state.pose.y), yaw});
+  }
+  band_.dt.assign(static_cast<std::size_t>(segments), dt);
+}
+
+void TebCore::resize() {
+  const double ref = cfg_.dt_ref, hyst = cfg_.dt_hysteresis;
+  auto& P = band_.poses;
+  auto& D = band_.dt;
+  bool modified = true;
+  for (int rep = 0; rep < 100 && modified; ++rep) {
+    modified = false;
+    for (std::size_t i = 0; i < D.size(); ++i) {
+      const int n = static_cast<int>(P.size());
+      if (D[i] > ref + hyst && n < cfg_.max_poses) {
+        if (D[i] > 2.0 * ref) {
+          const auto& a = P[i];
+          const auto& b = P[i + 1];
+          const std::array<double, 3> mid = {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]),
+                                             wrap_angle(a[2] + 0.5 * wrap_angle(b[2] - a[2]))};
+          const double half = 0.5 * D[i];
+          P.insert(P.begin() + static_cast<std::ptrdiff_t>(i) + 1, mid);
+          D[i] = half;
+          D.insert(D.begin() + static_cast<std::ptrdiff_t>(i) + 1, half);
+          modified = true;
+        } else if (i + 1 < D.size()) {
+          D[i + 1] += D[i] - ref;  // shift the surplus to the next gap
+          D[i] = ref;
+        }
+      } else if (D[i] < ref - hyst && n > cfg_.min_poses) {
+        if (i + 1 < D.size()) {
+          D[i + 1] += D[i];
+          D.erase(D.begin() + static_cast<std::ptrdiff_t>(i));
+          P.erase(P.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+          modified = true;
+        } else if (i > 0) {
+          D[i - 1] += D[i];
+          D.erase(D.begin() + static_cast<std::ptrdiff_t>(i));
+          P.erase(P.begin() + static_cast<std::ptrdiff_t>(i));
+          modified = true;
+        }
+      }
+    }
+  }
+}
+
+TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, TebTermHook* hook) {
+  namespace tt = teb_terms;
+  TebSolveInfo info;
+  const TebConfig& c = cfg_;
+  const double eps = c.penalty_epsilon;
+
+  // Via points: the global path resampled every via_spacing, from the sample nearest
+  // the robot to the one nearest the (local) goal.
+  std::vector<Eigen::Vector2d> vias;
+  if (pb.global_path && pb.global_path->poses.size() >= 2) {
+    const auto& gp = pb.global_path->poses;
+    std::vector<Eigen::Vector2d> pts;
+    double acc = 0.0;
+    pts.emplace_back(gp[0].x, gp[0].y);
+    for (std::size_t i = 1; i < gp.size(); ++i) {
+      acc += std::hypot(gp[i].x - gp[i - 1].x, gp[i].y - gp[i - 1].y);
+      if (acc >= c.via_spacing) {
+        pts.emplace_back(gp[i].x, gp[i].y);
+        acc = 0.0;
+      }
+    }
+    const Eigen::Vector2d s(band_.poses.front()[0], band_.poses.front()[1]);
+    const Eigen::Vector2d g(band_.poses.back()[0], band_.poses.back()[1]);
+    std::size_t i0 = 0, i1 = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if ((pts[i] - s).norm() < (pts[i0] - s).norm()) i0 = i;
+      if ((pts[i] - g).norm() < (pts[i1] - g).norm()) i1 = i;
+    }
+    for (std::size_t i = i0 + 1; i < i1; ++i)
+      if (pb.map->contains(pts[i].x(), pts[i].y())) vias.push_back(pts[i]);
+  }
+
+  for (int outer = 0; outer < c.outer_iterations; ++outer) {
+    resize();
+    const std::size_t n = band_.size();
+    if (hook) hook->prepare(band_);
+
+    ceres::Problem problem;
+    for (std::size_t k = 0; k < n; ++k) problem.AddParameterBlock(band_.poses[k].data(), 3);
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      problem.AddParameterBlock(&band_.dt[k], 1);
+      problem.SetParameterLowerBound(&band_.dt[k], 0, kMinDt);
+    }
+    problem.SetParameterBlockConstant(band_.poses[0].data());
+    if (goal_yaw_fixed) {
+      problem.SetParameterBlockConstant(band_.poses[n - 1].data());
+    } else {
+      problem.SetManifold(band_.poses[n - 1].data(), new ceres::SubsetManifold(3, {0, 1}));
+    }
+
+    const double sw_t = std::sqrt(c.w_time);
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::TimeTerm, 1, 1>(new tt::TimeTerm{sw_t}), nullptr,
+                               &band_.dt[k]);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::KinematicsTerm, 2, 3, 3>(new tt::KinematicsTerm{
+                                   std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}),
+                               nullptr, band_.poses[k].data(), band_.poses[k + 1].data());
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<tt::VelocityTerm, 2, 3, 3, 1>(new tt::VelocityTerm{
+              std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max, c.v_max_backwards, c.omega_max, eps}),
+          nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]);
+    }
+    const double sw_a = std::sqrt(c.w_acceleration), sw_al = std::sqrt(c.w_alpha);
+    for (std::size_t k = 0; k + 2 < n; ++k) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::AccelerationTerm, 2, 3, 3, 3, 1, 1>(
+                                   new tt::AccelerationTerm{sw_a, sw_al, c.a_max, c.alpha_max, eps}),
+                               nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(),
+                               &band_.dt[k], &band_.dt[k + 1]);
+    }
+    // The robot's measured velocity at the start, standstill at the goal.
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<tt::BoundaryAccelerationTerm, 2, 3, 3, 1>(new tt::BoundaryAccelerationTerm{
+            sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}),
+        nullptr, band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::BoundaryAccelerationTerm, 2, 3, 3, 1>(
+                                 new tt::BoundaryAccelerationTerm{sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0,
+                                                                  false}),
+                             nullptr, band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]);
+
+    // Obstacles: the nearest obstacle sample of each free pose, held fixed during LM.
+    const double w_obs = c.w_obstacle * std::pow(c.w_obstacle_growth, outer);
+    if (w_obs > 0.0 && pb.map->obstacle_count() > 0) {
+      for (std::size_t k = 1; k + 1 < n; ++k) {
+        Eigen::Vector2d o;
+        if (!pb.map->nearest_obstacle(band_.poses[k][0], band_.poses[k][1], &o)) continue;
+        const double d = std::hypot(band_.poses[k][0] - o.x(), band_.poses[k][1] - o.y());
+        if (d > 2.0 * (c.min_obstacle_dist + eps) + 0.5) continue;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::ObstacleTerm, 1, 3>(new tt::ObstacleTerm{
+                                     std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}),
+                                 nullptr, band_.poses[k].data());
+      }
+    }
+    // Via points: each attracts the nearest free pose, associated in path order.
+    if (c.w_via > 0.0 && n > 2) {
+      std::size_t from = 1;
+      for (const auto& v : vias) {
+        std::size_t best = from;
+        double bd = std::numeric_limits<double>::infinity();
+        for (std::size_t k = from; k + 1 < n; ++k) {
+          const double d = std::hypot(band_.poses[k][0] - v.x(), band_.poses[k][1] - v.y());
+          if (d < bd) bd = d, best = k;
+        }
+        from = best;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::ViaPointTerm, 2, 3>(
+                                     new tt::ViaPointTerm{std::sqrt(c.w_via), v.x(), v.y()}),
+                                 nullptr, band_.poses[best].data());
+      }
+    }
+    if (hook) hook->add_terms(problem, band_, 1, goal_yaw_fixed ? n - 2 : n - 1);
+
+    ceres::Solver::Options opt;
+    opt.minimizer_type = ceres::TRUST_REGION;
+    opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    opt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    opt.max_num_iterations = c.inner_iterations;
+    opt.num_threads = 1;
+    opt.logging_type = ceres::SILENT;
+    opt.minimizer_progress_to_stdout = false;
+    ceres::Solver::Summary summary;
+    ceres::Solve(opt, &problem, &summary);
+    if (std::getenv("TEB_DEBUG")) std::fprintf(stderr, "%s\n", summary.BriefReport().c_str());
+    info.lm_iterations += static_cast<int>(summary.iterations.size());
+    info.final_cost = summary.final_cost;
+    bool finite = std::isfinite(summary.final_cost);
+    for (auto& p : band_.poses) {
+      finite = finite && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+      p[2] = wrap_angle(p[2]);
+    }
+    for (double d : band_.dt) finite = finite && std::isfinite(d);
+    if (!finite) {
+      info.numerical_failure = true;
+      band_ = {};
+      return info;
+    }
+  }
+  return info;
+}
+
+}  // namespace capbench
