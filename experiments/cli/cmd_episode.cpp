@@ -1,8 +1,121 @@
-// capbench episode: registered here by issue 5; until then the subcommand does not exist.
+// capbench episode: one closed-loop navigation episode (Alg. 1), its output
+// directory, and the summary JSON on stdout.
+#include <iostream>
+#include <memory>
+#include <optional>
+
 #include "capbench/experiments/cli.hpp"
+#include "capbench/experiments/episode.hpp"
+#include "capbench/experiments/episode_output.hpp"
+#include "capbench/experiments/planner_factory.hpp"
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/robot.hpp"
+#include "capbench/worlds/world.hpp"
 
 namespace capbench {
 
-void add_episode_commands(CLI::App&) {}
+namespace {
+
+struct EpisodeArgs {
+  std::string world;
+  std::string planner = "cap";
+  std::string global = "none";
+  std::string task;
+  std::string start, goal;
+  std::uint64_t seed = 1;
+  std::optional<double> timeout;
+  std::vector<std::string> settings;
+  std::string out;
+};
+
+void run_episode_command(const EpisodeArgs& a) {
+  if (a.global != "none") {
+    if (a.global == "hybrid_astar" || a.global == "pf_rrt")
+      throw InputError("<cli>", "--global", "'" + a.global + "' is not available yet (only 'none')");
+    throw InputError("<cli>", "--global", "unknown global path source '" + a.global + "' (known: none)");
+  }
+  const World world = load_world(a.world);
+  const RobotSpec robot = load_robot(world.robot_file);
+
+  EpisodeTask task;
+  if (!a.task.empty() && (!a.start.empty() || !a.goal.empty()))
+    throw InputError("<cli>", "--task", "give either --task or --start and --goal, not both");
+  if (!a.start.empty() || !a.goal.empty()) {
+    if (a.start.empty()) throw InputError("<cli>", "--start", "is required with --goal");
+    if (a.goal.empty()) throw InputError("<cli>", "--goal", "is required with --start");
+    task.name = "custom";
+    task.start = parse_pose(a.start, "--start", true);
+    const auto g = parse_numbers(a.goal, "--goal", 2, 3);
+    task.goal_x = g[0];
+    task.goal_y = g[1];
+    if (g.size() > 2) task.goal_yaw = g[2];
+  } else {
+    if (world.tasks.empty() && a.task.empty())
+      throw InputError(world.file, "tasks", "the world has no task: give --task or --start and --goal");
+    const Task& t = a.task.empty() ? world.tasks.front() : world.task(a.task);
+    task.name = t.name;
+    task.start = t.start;
+    task.goal_x = t.goal_x;
+    task.goal_y = t.goal_y;
+    task.goal_yaw = t.goal_yaw;
+  }
+  if (!world.ground.contains(task.goal_x, task.goal_y))
+    throw InputError("<cli>", "--goal", "(" + std::to_string(task.goal_x) + ", " + std::to_string(task.goal_y) +
+                                            ") is outside the map");
+  world.check_position(task.start.x, task.start.y, 0.0, "--start");
+
+  EpisodeConfig cfg;
+  std::vector<std::pair<std::string, std::string>> planner_settings;
+  for (const auto& s : a.settings) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) throw InputError("<cli>", "--set", "'" + s + "': expected KEY=VALUE");
+    const std::string key = s.substr(0, eq), value = s.substr(eq + 1);
+    if (!apply_episode_setting(cfg, key, value)) planner_settings.emplace_back(key, value);
+  }
+  if (a.timeout) cfg.timeout_s = *a.timeout;
+  cfg.sim.seed = a.seed;
+  cfg.validate("<cli>");
+  LocalPlannerInstance planner = make_local_planner(a.planner, robot, planner_settings);
+
+  const EpisodeResult r = run_episode(world, robot, task, *planner.planner, cfg);
+
+  EpisodeProvenance p;
+  p.world_name = world.name;
+  p.world_file = world.file;
+  p.robot_file = world.robot_file;
+  p.planner = a.planner;
+  p.global = a.global;
+  p.seed = a.seed;
+  p.git_revision = git_revision();
+  p.planner_config = planner.config;
+  const auto summary = episode_summary(r, task, cfg, robot, p);
+  try {
+    write_episode_output(a.out, r, summary);
+  } catch (const std::runtime_error& e) {
+    throw RunError(e.what());
+  }
+  std::cout << summary.dump(2) << "\n";
+}
+
+}  // namespace
+
+void add_episode_commands(CLI::App& app) {
+  auto a = std::make_shared<EpisodeArgs>();
+  CLI::App* cmd = app.add_subcommand("episode", "Run one closed-loop navigation episode and print its summary JSON");
+  cmd->add_option("WORLD", a->world, "World YAML file")->required();
+  cmd->add_option("--planner", a->planner, "Local planner: cap")->capture_default_str();
+  cmd->add_option("--global", a->global, "Global path source: none (hybrid_astar, pf_rrt: not available yet)")
+      ->capture_default_str();
+  cmd->add_option("--task", a->task, "Task of the world (default: its first)");
+  cmd->add_option("--start", a->start, "Start pose x,y[,yaw] [m, m, rad] instead of a task");
+  cmd->add_option("--goal", a->goal, "Goal x,y[,yaw] [m, m, rad] instead of a task");
+  cmd->add_option("--seed", a->seed, "Seed of the sensor noise")->capture_default_str();
+  cmd->add_option("--timeout", a->timeout, "Episode timeout [s] of simulated time (default 120)");
+  cmd->add_option("--set", a->settings,
+                  "KEY=VALUE overrides: episode.*, sim.*, mpc.*, or <planner>.* (e.g. cap.w_capsize=0)")
+      ->take_all();
+  cmd->add_option("--out", a->out, "Output directory (created if missing)")->required();
+  cmd->callback([a] { run_episode_command(*a); });
+}
 
 }  // namespace capbench

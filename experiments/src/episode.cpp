@@ -1,0 +1,395 @@
+#include "capbench/experiments/episode.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <exception>
+#include <map>
+#include <sstream>
+
+#include "capbench/planners/stability.hpp"
+#include "capbench/planners/traversable_orientation.hpp"
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/terrain_map.hpp"
+
+namespace capbench {
+
+namespace {
+
+// Steps of the physics clock per period of `rate`; 0 when the rate does not divide it.
+std::int64_t steps_per(double physics_hz, double rate) {
+  if (!(rate > 0) || !std::isfinite(rate)) return 0;
+  const double r = physics_hz / rate;
+  const double n = std::round(r);
+  return (n >= 1 && std::abs(r - n) <= 1e-9 * n) ? static_cast<std::int64_t>(n) : 0;
+}
+
+void require_rate(const std::string& file, const std::string& field, double rate, double physics_hz) {
+  std::ostringstream s;
+  s << rate;
+  if (!(std::isfinite(rate) && rate > 0)) throw InputError(file, field, s.str() + ": must be > 0");
+  if (steps_per(physics_hz, rate) == 0)
+    throw InputError(file, field, s.str() + ": sim.physics_hz (" + std::to_string(physics_hz) +
+                                      ") must be an integer multiple of it");
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool finite_trajectory(const TimedTrajectory& t) {
+  for (const auto& p : t.poses)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.yaw)) return false;
+  for (double d : t.dt)
+    if (!std::isfinite(d) || d < 0) return false;
+  return true;
+}
+
+bool finite_state(const SimState& s) {
+  return std::isfinite(s.pose.x) && std::isfinite(s.pose.y) && std::isfinite(s.pose.yaw) && std::isfinite(s.z) &&
+         std::isfinite(s.roll) && std::isfinite(s.pitch) && std::isfinite(s.v) && std::isfinite(s.omega);
+}
+
+EpisodeStatus from_sim(SimStatus s) {
+  switch (s) {
+    case SimStatus::kTippedOver: return EpisodeStatus::kTippedOver;
+    case SimStatus::kCollision: return EpisodeStatus::kCollision;
+    case SimStatus::kStuck: return EpisodeStatus::kStuck;
+    case SimStatus::kOutOfMap: return EpisodeStatus::kOutOfMap;
+    case SimStatus::kNumericalFailure: return EpisodeStatus::kNumericalFailure;
+    case SimStatus::kRunning: break;
+  }
+  return EpisodeStatus::kNumericalFailure;  // unreachable: a running sim raises no event
+}
+
+RobotState to_robot_state(const SimState& s) {
+  RobotState r;
+  r.pose = s.pose;
+  r.z = s.z;
+  r.roll = s.roll;
+  r.pitch = s.pitch;
+  r.v = s.v;
+  r.omega = s.omega;
+  r.t = s.t;
+  return r;
+}
+
+double parse_double(const std::string& key, const std::string& value) {
+  try {
+    std::size_t pos = 0;
+    const double v = std::stod(value, &pos);
+    if (pos == value.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError("<cli>", key, "'" + value + "' is not a finite number");
+}
+
+int parse_int(const std::string& key, const std::string& value) {
+  try {
+    std::size_t pos = 0;
+    const long v = std::stol(value, &pos);
+    if (pos == value.size() && v >= -1000000000L && v <= 1000000000L) return static_cast<int>(v);
+  } catch (const std::exception&) {
+  }
+  throw InputError("<cli>", key, "'" + value + "' is not an integer");
+}
+
+bool parse_bool(const std::string& key, const std::string& value) {
+  if (value == "true" || value == "1" || value == "on") return true;
+  if (value == "false" || value == "0" || value == "off") return false;
+  throw InputError("<cli>", key, "'" + value + "' is not a boolean (true/false)");
+}
+
+}  // namespace
+
+std::string to_string(EpisodeStatus s) {
+  switch (s) {
+    case EpisodeStatus::kReached: return "reached";
+    case EpisodeStatus::kTippedOver: return "tipped_over";
+    case EpisodeStatus::kCollision: return "collision";
+    case EpisodeStatus::kStuck: return "stuck";
+    case EpisodeStatus::kOutOfMap: return "out_of_map";
+    case EpisodeStatus::kTimeout: return "timeout";
+    case EpisodeStatus::kPlannerFailure: return "planner_failure";
+    case EpisodeStatus::kNumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+void EpisodeConfig::validate(const std::string& file) const {
+  sim.validate(file);
+  mpc.validate(file, "mpc");
+  require_rate(file, "episode.replan_hz", replan_hz, sim.physics_hz);
+  require_rate(file, "episode.control_hz", control_hz, sim.physics_hz);
+  require_rate(file, "episode.log_hz", log_hz, sim.physics_hz);
+  std::ostringstream s;
+  if (!(std::isfinite(goal_tolerance) && goal_tolerance > 0)) {
+    s << goal_tolerance << ": must be > 0";
+    throw InputError(file, "episode.goal_tolerance", s.str());
+  }
+  if (!(std::isfinite(timeout_s) && timeout_s > 0)) {
+    s << timeout_s << ": must be > 0";
+    throw InputError(file, "episode.timeout_s", s.str());
+  }
+}
+
+bool apply_episode_setting(EpisodeConfig& cfg, const std::string& key, const std::string& value) {
+  const auto dot = key.find('.');
+  const std::string prefix = dot == std::string::npos ? "" : key.substr(0, dot);
+  if (prefix != "episode" && prefix != "sim" && prefix != "mpc") return false;
+  std::map<std::string, double*> doubles = {
+      {"episode.replan_hz", &cfg.replan_hz},
+      {"episode.control_hz", &cfg.control_hz},
+      {"episode.log_hz", &cfg.log_hz},
+      {"episode.goal_tolerance", &cfg.goal_tolerance},
+      {"episode.timeout_s", &cfg.timeout_s},
+      {"sim.physics_hz", &cfg.sim.physics_hz},
+      {"sim.tip_angle_deg", &cfg.sim.tip_angle_deg},
+      {"sim.wheels_off_s", &cfg.sim.wheels_off_s},
+      {"sim.stuck_window_s", &cfg.sim.stuck_window_s},
+      {"sim.stuck_progress_m", &cfg.sim.stuck_progress_m},
+      {"sim.map_size_m", &cfg.sim.map_size_m},
+      {"sim.map_resolution_m", &cfg.sim.map_resolution_m},
+      {"sim.map_noise_m", &cfg.sim.map_noise_m},
+      {"sim.imu_noise_rad", &cfg.sim.imu_noise_rad},
+      {"mpc.dt", &cfg.mpc.dt},
+      {"mpc.q_xy", &cfg.mpc.q_xy},
+      {"mpc.q_yaw", &cfg.mpc.q_yaw},
+      {"mpc.r_v", &cfg.mpc.r_v},
+      {"mpc.r_omega", &cfg.mpc.r_omega},
+      {"mpc.v_min", &cfg.mpc.v_min},
+      {"mpc.v_max", &cfg.mpc.v_max},
+      {"mpc.omega_max", &cfg.mpc.omega_max},
+      {"mpc.accel_max", &cfg.mpc.accel_max},
+      {"mpc.yaw_accel_max", &cfg.mpc.yaw_accel_max},
+      {"mpc.rate_weight", &cfg.mpc.rate_weight},
+  };
+  std::map<std::string, int*> ints = {{"mpc.horizon", &cfg.mpc.horizon}, {"mpc.max_iterations", &cfg.mpc.max_iterations}};
+  if (auto it = doubles.find(key); it != doubles.end()) {
+    *it->second = parse_double(key, value);
+  } else if (auto jt = ints.find(key); jt != ints.end()) {
+    *jt->second = parse_int(key, value);
+  } else if (key == "episode.charge_compute_time") {
+    cfg.charge_compute_time = parse_bool(key, value);
+  } else {
+    std::string known;
+    for (const auto& [k, p] : doubles)
+      if (k.rfind(prefix + ".", 0) == 0) known += (known.empty() ? "" : ", ") + k;
+    for (const auto& [k, p] : ints)
+      if (k.rfind(prefix + ".", 0) == 0) known += ", " + k;
+    if (prefix == "episode") known += ", episode.charge_compute_time";
+    throw InputError("<cli>", key, "unknown setting (known: " + known + ")");
+  }
+  return true;
+}
+
+Eigen::Vector3d body_up(double roll, double pitch, double yaw) {
+  // Third column of Rz(yaw) Ry(pitch) Rx(roll).
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  return {cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr};
+}
+
+EpisodeResult run_episode(const World& world, const RobotSpec& robot, const EpisodeTask& task, LocalPlanner& planner,
+                          const EpisodeConfig& cfg) {
+  cfg.validate();
+  const auto wall0 = std::chrono::steady_clock::now();
+  Simulation sim(world, robot, cfg.sim, task.start);
+  const RobotModel model = RobotModel::from_robot(robot);
+  MpcTracker mpc(cfg.mpc);
+  planner.reset();
+
+  const std::int64_t replan_every = steps_per(cfg.sim.physics_hz, cfg.replan_hz);
+  const std::int64_t control_every = steps_per(cfg.sim.physics_hz, cfg.control_hz);
+  const double dt = sim.dt();
+  const double control_period = 1.0 / cfg.control_hz;
+
+  EpisodeResult res;
+  res.log_every = static_cast<int>(steps_per(cfg.sim.physics_hz, cfg.log_hz));
+  res.series.reserve(static_cast<std::size_t>(cfg.timeout_s * cfg.sim.physics_hz) + 2);
+
+  const auto record = [&](const SimState& s) {
+    EpisodeSample e;
+    e.t = s.t;
+    e.x = s.pose.x;
+    e.y = s.pose.y;
+    e.z = s.z;
+    e.roll = s.roll;
+    e.pitch = s.pitch;
+    e.yaw = s.yaw;
+    e.v = s.v;
+    e.omega = s.omega;
+    e.cmd_v = s.cmd_v;
+    e.cmd_omega = s.cmd_omega;
+    // The ground plane under the wheels is the body's own plane: the real margin of
+    // the real robot (contact geometry), not what any planner believes.
+    const Eigen::Vector3d n = body_up(s.roll, s.pitch, s.yaw);
+    if (n.allFinite() && n.z() > 0) {
+      e.stability_margin = stability_margin(n, s.yaw, model);
+      e.H = TraversableOrientation(n, model).H(s.yaw);
+    } else {
+      e.stability_margin = -std::abs(std::acos(std::clamp(n.z(), -1.0, 1.0)));
+      e.H = 0.0;
+    }
+    res.series.push_back(e);
+  };
+
+  TimedTrajectory traj;  // the latest successful plan
+  double traj_t0 = 0.0;  // simulated time its first pose refers to
+  double cmd_v = 0.0, cmd_w = 0.0;
+  double last_cmd_t = -control_period;
+  double charged_s = 0.0;  // compute time not yet charged to a command
+  struct Pending {
+    std::int64_t step;
+    double v, w;
+  };
+  std::deque<Pending> pending;
+  int replan_index = 0;
+
+  const auto finish = [&](EpisodeStatus status, std::string detail) {
+    res.status = status;
+    res.detail = std::move(detail);
+  };
+
+  record(sim.state());
+  bool done = false;
+  for (std::int64_t i = 0; !done; ++i) {
+    const SimState truth = sim.state();
+    const double t = sim.time();
+    const double dist = std::hypot(truth.pose.x - task.goal_x, truth.pose.y - task.goal_y);
+    if (dist <= cfg.goal_tolerance) {
+      std::ostringstream s;
+      s << "within " << cfg.goal_tolerance << " m of the goal";
+      finish(EpisodeStatus::kReached, s.str());
+      break;
+    }
+    // Counted in steps so that the timeout is exact whatever the rounding of time().
+    if (static_cast<double>(i) * dt >= cfg.timeout_s - 0.5 * dt) {
+      std::ostringstream s;
+      s << "not within " << cfg.goal_tolerance << " m of the goal after " << cfg.timeout_s << " s";
+      finish(EpisodeStatus::kTimeout, s.str());
+      break;
+    }
+
+    const bool replan = i % replan_every == 0;
+    const bool control = i % control_every == 0;
+    SimState sensed;
+    if (replan || control) sensed = sim.sensed_state();
+
+    if (replan) {
+      const TerrainMap local(sim.local_map());
+      PlanningProblem problem;
+      problem.map = &local;
+      problem.state = to_robot_state(sensed);
+      problem.goal_x = task.goal_x;
+      problem.goal_y = task.goal_y;
+      problem.goal_yaw = task.goal_yaw;
+      PlanResult plan;
+      const auto w0 = std::chrono::steady_clock::now();
+      try {
+        plan = planner.plan(problem);
+      } catch (const std::exception& e) {
+        res.plan_latency_ms.push_back(ms_since(w0));
+        finish(EpisodeStatus::kPlannerFailure, std::string("planner '") + planner.name() + "' threw: " + e.what());
+        break;
+      } catch (...) {
+        res.plan_latency_ms.push_back(ms_since(w0));
+        finish(EpisodeStatus::kPlannerFailure, "planner '" + planner.name() + "' threw a non-standard exception");
+        break;
+      }
+      const double ms = ms_since(w0);
+      res.plan_latency_ms.push_back(ms);
+      if (cfg.charge_compute_time) charged_s += ms * 1e-3;
+      ReplanRecord rec;
+      rec.index = replan_index++;
+      rec.t = t;
+      rec.status = plan.status;
+      if (plan.status == PlanStatus::kNumericalFailure) {
+        res.replans.push_back(rec);
+        finish(EpisodeStatus::kNumericalFailure, "planner reported a numerical failure: " + plan.message);
+        break;
+      }
+      if (plan.status == PlanStatus::kOk) {
+        const TimedTrajectory& tr = plan.trajectory;
+        if (!finite_trajectory(tr)) {
+          res.replans.push_back(rec);
+          finish(EpisodeStatus::kNumericalFailure, "planner returned a non-finite trajectory");
+          break;
+        }
+        if (tr.empty() || tr.dt.size() + 1 != tr.poses.size()) {
+          res.replans.push_back(rec);
+          finish(EpisodeStatus::kPlannerFailure, "planner returned ok with a malformed trajectory (" +
+                                                     std::to_string(tr.poses.size()) + " poses, " +
+                                                     std::to_string(tr.dt.size()) + " gaps)");
+          break;
+        }
+        traj = tr;
+        traj_t0 = t;
+        rec.trajectory = tr;
+      } else {
+        // Keep tracking the previous plan, as a robot would; a planner that never
+        // succeeds leaves the robot standing until the timeout.
+        ++res.plan_failures;
+      }
+      res.replans.push_back(std::move(rec));
+    }
+
+    if (control) {
+      double v = 0.0, w = 0.0;
+      if (!traj.empty()) {
+        const auto m0 = std::chrono::steady_clock::now();
+        const MpcCommand c = mpc.compute(sensed.pose, traj, t - traj_t0, cmd_v, cmd_w, t - last_cmd_t);
+        const double ms = ms_since(m0);
+        res.mpc_latency_ms.push_back(ms);
+        if (cfg.charge_compute_time) charged_s += ms * 1e-3;
+        if (!c.ok) {
+          finish(EpisodeStatus::kNumericalFailure, "MPC tracker failed: " + c.message);
+          break;
+        }
+        v = c.v;
+        w = c.omega;
+      }
+      cmd_v = v;
+      cmd_w = w;
+      last_cmd_t = t;
+      if (!cfg.charge_compute_time) {
+        sim.set_command(v, w);
+      } else {
+        pending.push_back({i + static_cast<std::int64_t>(std::ceil(charged_s / dt)), v, w});
+        charged_s = 0.0;
+      }
+    }
+    while (!pending.empty() && pending.front().step <= i) {
+      sim.set_command(pending.front().v, pending.front().w);
+      pending.pop_front();
+    }
+
+    sim.step();
+    const SimState s = sim.state();
+    record(s);
+    if (const auto& ev = sim.event()) {
+      finish(from_sim(ev->status), ev->detail);
+      done = true;
+    } else if (!finite_state(s)) {
+      finish(EpisodeStatus::kNumericalFailure, "simulation state is not finite");
+      done = true;
+    }
+  }
+  res.end_time = sim.time();
+  res.wall_time_s = ms_since(wall0) * 1e-3;
+
+  const TimeSeries& ts = res.series;
+  res.upsilon = upsilon(ts);
+  res.max_abs_roll = max_abs_roll(ts);
+  res.max_abs_pitch = max_abs_pitch(ts);
+  res.time_to_goal = time_to_goal(ts, task.goal_x, task.goal_y, cfg.goal_tolerance);
+  res.path_length = path_length(ts);
+  res.final_distance_to_goal = std::hypot(ts.back().x - task.goal_x, ts.back().y - task.goal_y);
+  res.min_stability_margin = min_stability_margin(ts);
+  res.time_h_zero = time_with_h_zero(ts);
+  res.stuck_at = detect_stuck(ts, cfg.sim.stuck_window_s, cfg.sim.stuck_progress_m);
+  return res;
+}
+
+}  // namespace capbench
