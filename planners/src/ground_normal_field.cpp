@@ -110,14 +110,21 @@ GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
   for (int k = 0; k < 9; ++k) rhs(k) = gamma(std::hypot(qx - kOff[k][0], qy - kOff[k][1]));
   rhs(9) = 1.0;
   const Eigen::Matrix<double, 10, 1> lambda = kinv_ * rhs;
+  // Heights are Kriged as residuals to the centre cell's fitted plane: ordinary
+  // Kriging reproduces only constants, and this detrending makes planes exact too
+  // (which the SE(3) mapping needs: it fits a plane to heights at the wheels).
+  const Eigen::Vector3d& nc = cn_[idx(ic, jc)];
+  const double gx = -nc.x() / nc.z() * r, gy = -nc.y() / nc.z() * r;  // height change per cell
+  const double zc = cz_[idx(ic, jc)];
   Sample s;
-  s.z = 0.0;
+  double dz = 0.0;
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
   for (int k = 0; k < 9; ++k) {
     const std::size_t c = idx(ic + kOff[k][0], jc + kOff[k][1]);
-    s.z += lambda(k) * cz_[c];
+    dz += lambda(k) * (cz_[c] - zc - gx * kOff[k][0] - gy * kOff[k][1]);
     n += lambda(k) * cn_[c];
   }
+  s.z = zc + gx * qx + gy * qy + dz;
   s.normal = upward(n);
   return s;
 }

@@ -6,7 +6,8 @@
 // 3x3 samples around it (clamped at the map border). Between cells, every channel
 // (z, nx, ny, nz) is predicted by textbook ordinary Kriging over the 3x3 cells around
 // the cell containing the query, with the variogram below; the normal is then
-// renormalised. The 9 offsets are the same for every cell, so the Kriging matrix and
+// renormalised. Heights are Kriged as residuals to the centre cell's fitted plane, so
+// that planes come out exact in z as well as in the normal. The 9 offsets are the same for every cell, so the Kriging matrix and
 // its inverse depend only on the grid geometry and are computed once; a query solves
 // only the right-hand side (which depends only on the position within the cell).
 #include <Eigen/Core>
@@ -19,8 +20,13 @@ namespace capbench {
 
 struct GroundNormalFieldConfig {
   // Gaussian variogram gamma(d) = sill * (1 - exp(-(d/range)^2)), nugget 0, so the
-  // predictor interpolates the cell values exactly. `range` in cell sizes [-].
-  double variogram_range_cells = 1.5;
+  // predictor interpolates the cell values exactly (to ~1e-10 relative: a long range
+  // costs conditioning). The sill does not change the weights. `range` in cell sizes
+  // [-]: a long range makes ordinary Kriging on the 3x3 support nearly reproduce linear
+  // and quadratic trends; measured at a cell border, a linear trend comes out 0.4 % of
+  // a cell step off at 10 cells but 14 % off at 1.5 cells, which showed as 2 cm height
+  // jumps across cell borders on a Gaussian hill.
+  double variogram_range_cells = 10.0;
   // Radius of the per-cell plane fit in samples: 1 = the 3x3 samples.
   int fit_radius = 1;
   void validate() const;  // InputError("<config>", "gnf.<field>", rule)
