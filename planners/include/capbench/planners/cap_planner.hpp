@@ -23,7 +23,9 @@ class YamlReader;
 struct CapConfig {
   TebConfig teb;                 // keys without prefix: cap.dt_ref, cap.v_max, ...
   GroundNormalFieldConfig gnf;   // cap.variogram_range_cells
-  double w_capsize = 100.0;      // gamma_Theta of Eq. 19 [1/rad^2]
+  // gamma_Theta of Eq. 19 [1/rad^2]. Chosen on the 37 deg plane test: 1 made every pose
+  // traversable there; 3-30 left 2-7 % of the poses outside (see the report).
+  double w_capsize = 1.0;
   double none_penalty = 10.0;    // [rad^2] added where no heading is traversable
   // Goals outside the local map are clamped to `goal_margin` [m] inside its edge.
   double goal_margin = 0.3;

@@ -1,0 +1,94 @@
+// One full CAP replanning cycle on an 8 x 8 m, 0.1 m local map of hilliness: the
+// normal field, then the optimisation warm-started from the previous band.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+#include <cmath>
+#include <memory>
+
+#include "capbench/planners/cap_planner.hpp"
+#include "capbench/planners/ground_normal_field.hpp"
+#include "capbench/worlds/terrain_map.hpp"
+#include "capbench/worlds/world.hpp"
+
+namespace {
+
+struct Scene {
+  capbench::TerrainMap map;
+  capbench::PlanningProblem pb;
+};
+
+// Local map centred at (20, 20); start and goal at opposite corners, 9.2 m apart, so
+// the band holds about 40 poses.
+const Scene& scene() {
+  static const Scene s = [] {
+    const capbench::World w = capbench::load_world(CAPBENCH_SOURCE_DIR "/worlds/hilliness.yaml");
+    Scene out{capbench::TerrainMap(w.mapped_heights().crop(20, 20, 8, 8)), {}};
+    return out;
+  }();
+  return s;
+}
+
+capbench::PlanningProblem problem(const capbench::TerrainMap& map) {
+  capbench::PlanningProblem pb;
+  pb.map = &map;
+  pb.state.pose = {16.5, 17.0, 0.7};
+  pb.goal_x = 23.5;
+  pb.goal_y = 23.0;
+  return pb;
+}
+
+void BM_NormalField8m(benchmark::State& state) {
+  const auto& map = scene().map;
+  for (auto _ : state) benchmark::DoNotOptimize(capbench::GroundNormalField(map));
+}
+BENCHMARK(BM_NormalField8m)->Unit(benchmark::kMillisecond);
+
+// The cycle: the planner already holds the previous band (a plan from the same state),
+// the robot has moved 0.1 s along it; plan() builds the field and optimises.
+void BM_CapReplanCycle(benchmark::State& state) {
+  const auto& map = scene().map;
+  const capbench::CapConfig cfg;
+  capbench::CapPlanner warm(capbench::RobotModel{}, cfg);
+  auto pb = problem(map);
+  const auto first = warm.plan(pb);
+  if (first.status != capbench::PlanStatus::kOk) {
+    state.SkipWithError("first plan failed");
+    return;
+  }
+  capbench::PlanningProblem next = pb;
+  next.state.pose = first.trajectory.at_time(0.1);
+  double field = 0, solve = 0;
+  std::size_t poses = 0;
+  std::vector<double> cycle_ms;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto planner = std::make_unique<capbench::CapPlanner>(warm);
+    state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = planner->plan(next);
+    benchmark::DoNotOptimize(r);
+    cycle_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    state.PauseTiming();
+    field += planner->field_ms();
+    solve += planner->solve_ms();
+    poses = r.trajectory.poses.size();
+    planner.reset();
+    state.ResumeTiming();
+  }
+  state.counters["field_ms"] = field / static_cast<double>(state.iterations());
+  state.counters["solve_ms"] = solve / static_cast<double>(state.iterations());
+  state.counters["poses"] = static_cast<double>(poses);
+  // Per-cycle distribution (Google Benchmark itself reports means).
+  std::sort(cycle_ms.begin(), cycle_ms.end());
+  const auto pct = [&](double p) {
+    return cycle_ms[std::min(cycle_ms.size() - 1, static_cast<std::size_t>(p * (cycle_ms.size() - 1) + 0.5))];
+  };
+  state.counters["median_ms"] = pct(0.5);
+  state.counters["p99_ms"] = pct(0.99);
+}
+BENCHMARK(BM_CapReplanCycle)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+}  // namespace

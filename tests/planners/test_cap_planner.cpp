@@ -1,0 +1,233 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "capbench/planners/cap_planner.hpp"
+#include "capbench/planners/traversable_orientation.hpp"
+#include "capbench/worlds/error.hpp"
+#include "plane_map.hpp"
+
+namespace capbench {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct PlanRun {
+  PlanResult res;
+  std::vector<CapPoseInfo> diag;
+  double traversable_fraction() const {
+    int n = 0;
+    for (const auto& d : diag) n += d.H > 0;
+    return diag.empty() ? 0.0 : static_cast<double>(n) / diag.size();
+  }
+};
+
+PlanRun plan_once(const TerrainMap& map, const RobotModel& m, const CapConfig& c, Pose2 start, double gx, double gy,
+              std::optional<double> gyaw = std::nullopt) {
+  CapPlanner p(m, c);
+  PlanningProblem pb;
+  pb.map = &map;
+  pb.state.pose = start;
+  pb.goal_x = gx;
+  pb.goal_y = gy;
+  pb.goal_yaw = gyaw;
+  PlanRun r;
+  r.res = p.plan(pb);
+  r.diag = p.diagnostics();
+  return r;
+}
+
+void print(const PlanRun& r, const char* label) {
+  std::printf("%s: status %s poses %zu duration %.3f length %.3f trav %.3f\n", label, to_string(r.res.status).c_str(),
+              r.res.trajectory.poses.size(), r.res.trajectory.duration(), r.res.trajectory.length(),
+              r.traversable_fraction());
+}
+
+TEST(CapPlanner, FlatGroundStraightAndTimed) {
+  const TerrainMap map = testing::plane_map(0.0, 0.0, 0, 0, 12, 4);
+  const CapConfig c;
+  const PlanRun r = plan_once(map, RobotModel{}, c, {1, 2, 0}, 11, 2, 0.0);
+  print(r, "flat");
+  ASSERT_EQ(r.res.status, PlanStatus::kOk);
+  const auto& tr = r.res.trajectory;
+  double lateral = 0;
+  for (const auto& p : tr.poses) lateral = std::max(lateral, std::abs(p.y - 2.0));
+  EXPECT_LT(lateral, 0.05);
+  const double ideal = 10.0 / 0.8 + 0.8 / 0.5;  // cruise at v_max plus the two ramps' lost time
+  EXPECT_NEAR(tr.duration(), ideal, 0.1 * ideal);
+  double vmax = 0, amax = 0;
+  std::vector<double> v;
+  v.push_back(0.0);
+  for (std::size_t k = 0; k < tr.dt.size(); ++k)
+    v.push_back(std::hypot(tr.poses[k + 1].x - tr.poses[k].x, tr.poses[k + 1].y - tr.poses[k].y) / tr.dt[k]);
+  v.push_back(0.0);
+  for (double x : v) vmax = std::max(vmax, x);
+  for (std::size_t k = 0; k + 1 < tr.dt.size(); ++k)
+    amax = std::max(amax, std::abs(v[k + 2] - v[k + 1]) * 2.0 / (tr.dt[k] + tr.dt[k + 1]));
+  amax = std::max({amax, v[1] / tr.dt.front(), v[v.size() - 2] / tr.dt.back()});
+  std::printf("flat: duration %.3f ideal %.3f lateral %.4f vmax %.4f amax %.4f\n", tr.duration(), ideal, lateral,
+              vmax, amax);
+  EXPECT_LE(vmax, 0.8);
+  EXPECT_LE(amax, 0.5);
+}
+
+TEST(CapPlanner, SteepPlaneCapsizingTermMakesTheDifference) {
+  const double slope = 37.0 * kPi / 180.0;
+  const TerrainMap map = testing::plane_map(slope, kPi / 2, -5, -1, 10, 10);
+  const Pose2 start{0, 0, kPi / 2 + 0.6};
+  for (const char* preset : {"contact", "paper"}) {
+    const RobotModel m = RobotModel::preset(preset, RobotSpec{});
+    CapConfig cap;
+    CapConfig teb = cap;
+    teb.w_capsize = 0.0;
+    const PlanRun a = plan_once(map, m, cap, start, 0, 8);
+    const PlanRun b = plan_once(map, m, teb, start, 0, 8);
+    std::printf("[%s]\n", preset);
+    print(a, "  cap");
+    print(b, "  w_capsize=0");
+    ASSERT_EQ(a.res.status, PlanStatus::kOk);
+    ASSERT_EQ(b.res.status, PlanStatus::kOk);
+    if (std::string(preset) == "contact") {
+      EXPECT_EQ(a.traversable_fraction(), 1.0);
+      EXPECT_LT(b.traversable_fraction(), 1.0);
+    } else {
+      // The paper's body size believes every heading safe at 37 deg (L < w/2 < l/2).
+      EXPECT_EQ(a.traversable_fraction(), 1.0);
+      EXPECT_EQ(b.traversable_fraction(), 1.0);
+    }
+    EXPECT_NEAR(a.res.trajectory.poses.back().x, 0.0, 1e-9);
+    EXPECT_NEAR(a.res.trajectory.poses.back().y, 8.0, 1e-9);
+  }
+}
+
+
+TEST(CapPlanner, DeterministicAndWarmStarted) {
+  const TerrainMap map = testing::plane_map(0.2, 0.5, 0, 0, 8, 8);
+  CapPlanner a(RobotModel{}, CapConfig{}), b(RobotModel{}, CapConfig{});
+  PlanningProblem pb;
+  pb.map = &map;
+  pb.state.pose = {1, 1, 0.3};
+  pb.goal_x = 7;
+  pb.goal_y = 6;
+  const auto ra = a.plan(pb), rb = b.plan(pb);
+  ASSERT_EQ(ra.status, PlanStatus::kOk);
+  ASSERT_EQ(ra.trajectory.poses.size(), rb.trajectory.poses.size());
+  for (std::size_t k = 0; k < ra.trajectory.poses.size(); ++k) {
+    EXPECT_EQ(ra.trajectory.poses[k].x, rb.trajectory.poses[k].x);
+    EXPECT_EQ(ra.trajectory.poses[k].yaw, rb.trajectory.poses[k].yaw);
+  }
+  // Replan 1 s later from the band's own pose: the warm start keeps the goal and the
+  // remaining duration shrinks by about that second.
+  PlanningProblem next = pb;
+  next.state.pose = ra.trajectory.at_time(1.0);
+  const Pose2 p0 = ra.trajectory.at_time(0.95), p1 = ra.trajectory.at_time(1.05);
+  next.state.v = std::hypot(p1.x - p0.x, p1.y - p0.y) / 0.1;  // the robot is moving
+  const auto rn = a.plan(next);
+  ASSERT_EQ(rn.status, PlanStatus::kOk);
+  EXPECT_NEAR(rn.trajectory.poses.back().x, 7, 1e-9);
+  EXPECT_NEAR(rn.trajectory.poses.back().y, 6, 1e-9);
+  EXPECT_NEAR(rn.trajectory.duration(), ra.trajectory.duration() - 1.0, 0.3);
+  EXPECT_EQ(rn.trajectory.poses.front().x, next.state.pose.x);
+}
+
+TEST(CapPlanner, GoalBeyondTheLocalMapIsClampedToItsEdge) {
+  const TerrainMap map = testing::plane_map(0.0, 0.0, 0, 0, 8, 8);
+  CapPlanner p(RobotModel{}, CapConfig{});
+  PlanningProblem pb;
+  pb.map = &map;
+  pb.state.pose = {4, 4, 0};
+  pb.goal_x = 14;
+  pb.goal_y = 4;
+  const auto r = p.plan(pb);
+  ASSERT_EQ(r.status, PlanStatus::kOk);
+  EXPECT_TRUE(p.goal_clamped());
+  EXPECT_NEAR(p.local_goal().x, 8 - CapConfig{}.goal_margin, 1e-9);
+  EXPECT_NEAR(r.trajectory.poses.back().x, p.local_goal().x, 1e-9);
+}
+
+TEST(CapPlanner, BadInputIsAStatusOrAnInputError) {
+  const TerrainMap map = testing::plane_map(0.0, 0.0, 0, 0, 8, 8);
+  CapPlanner p(RobotModel{}, CapConfig{});
+  PlanningProblem pb;
+  pb.state.pose = {4, 4, 0};
+  pb.goal_x = 6;
+  pb.goal_y = 4;
+  EXPECT_EQ(p.plan(pb).status, PlanStatus::kInfeasibleStart);  // no map
+  pb.map = &map;
+  pb.state.pose.x = std::nan("");
+  EXPECT_EQ(p.plan(pb).status, PlanStatus::kInfeasibleStart);
+  pb.state.pose = {-3, 4, 0};
+  const auto off = p.plan(pb);
+  EXPECT_EQ(off.status, PlanStatus::kInfeasibleStart);
+  EXPECT_NE(off.message.find("outside"), std::string::npos);
+  pb.state.pose = {4, 4, 0};
+  pb.goal_x = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(p.plan(pb).status, PlanStatus::kNoSolution);
+  // NaN in a map cannot get that far: the heightfield refuses it.
+  GridGeometry g;
+  g.nx = g.ny = 3;
+  std::vector<double> h(9, 0.0);
+  h[4] = std::nan("");
+  EXPECT_THROW(Heightfield(g, h, "<test>"), InputError);
+  // Non-positive robot dimension, negative weight.
+  RobotModel bad{0.583, -0.5, 0.35};
+  EXPECT_THROW(CapPlanner(bad, CapConfig{}), InputError);
+  CapConfig c;
+  c.w_capsize = -1;
+  try {
+    CapPlanner q(RobotModel{}, c);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "cap.w_capsize");
+  }
+}
+
+TEST(CapConfig, SetValidatesAndNamesTheField) {
+  CapConfig c;
+  c.set("w_capsize", "0");
+  EXPECT_EQ(c.w_capsize, 0.0);
+  c.set("outer_iterations", "6");
+  EXPECT_EQ(c.teb.outer_iterations, 6);
+  c.set("variogram_range_cells", "4.5");
+  EXPECT_EQ(c.gnf.variogram_range_cells, 4.5);
+  const auto field_of = [&](const std::string& k, const std::string& v) {
+    try {
+      CapConfig d;
+      d.set(k, v);
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "<cli>");
+      return e.field();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(field_of("dt_ref", "-0.1"), "cap.dt_ref");
+  EXPECT_EQ(field_of("v_max", "fast"), "cap.v_max");
+  EXPECT_EQ(field_of("outer_iterations", "2.5"), "cap.outer_iterations");
+  EXPECT_EQ(field_of("no_such_key", "1"), "cap.no_such_key");
+  EXPECT_EQ(field_of("w_obstacle", "-3"), "cap.w_obstacle");
+  EXPECT_EQ(CapConfig::keys().size(), 30u);
+}
+
+TEST(CapPlanner, KeepsClearOfObstacles) {
+  // A 0.4 m pillar on the straight line: the band bends around it.
+  const TerrainMap map(testing::sampled(0, 0, 10, 4, 0.1, [](double x, double y) {
+    return std::hypot(x - 5.0, y - 2.0) < 0.2 ? 3.0 : 0.0;
+  }));
+  ASSERT_GT(map.obstacle_count(), 0u);
+  CapPlanner p(RobotModel{}, CapConfig{});
+  PlanningProblem pb;
+  pb.map = &map;
+  pb.state.pose = {1, 2.1, 0};
+  pb.goal_x = 9;
+  pb.goal_y = 2.1;
+  const auto r = p.plan(pb);
+  ASSERT_EQ(r.status, PlanStatus::kOk);
+  double closest = 1e9;
+  for (const auto& q : r.trajectory.poses) closest = std::min(closest, map.clearance(q.x, q.y));
+  std::printf("obstacle: closest pose %.3f m from an obstacle sample\n", closest);
+  EXPECT_GT(closest, 0.4);
+}
+}  // namespace
+}  // namespace capbench
