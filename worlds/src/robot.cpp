@@ -26,6 +26,7 @@ RobotSpec load_robot(const std::string& path) {
   pos(r, "track", s.track);
   pos(r, "wheel_radius", s.wheel_radius);
   pos(r, "wheel_width", s.wheel_width);
+  pos(r, "ground_clearance", s.ground_clearance);
   pos(r, "mass", s.mass);
   s.payload = r.get_double("payload", s.payload);
   require_non_negative(r, "payload", s.payload);
@@ -33,6 +34,7 @@ RobotSpec load_robot(const std::string& path) {
   pos(r, "max_speed", s.max_speed);
   pos(r, "max_yaw_rate", s.max_yaw_rate);
   pos(r, "max_accel", s.max_accel);
+  pos(r, "max_yaw_accel", s.max_yaw_accel);
   if (r.has("sim")) {
     const YamlReader q = r.child("sim");
     pos(q, "suspension_stiffness", s.sim.suspension_stiffness);
@@ -41,13 +43,22 @@ RobotSpec load_robot(const std::string& path) {
     pos(q, "suspension_rest_length", s.sim.suspension_rest_length);
     pos(q, "max_suspension_travel", s.sim.max_suspension_travel);
     pos(q, "friction", s.sim.friction);
+    pos(q, "friction_stick_length", s.sim.friction_stick_length);
+    pos(q, "friction_damping_ratio", s.sim.friction_damping_ratio);
     pos(q, "drive_time_constant", s.sim.drive_time_constant);
+    pos(q, "max_wheel_speed", s.sim.max_wheel_speed);
+    s.sim.turn_slip_factor = q.get_double("turn_slip_factor", s.sim.turn_slip_factor);
+    if (s.sim.turn_slip_factor != 0.0 && s.sim.turn_slip_factor < 1.0)
+      q.fail("turn_slip_factor", "must be 0 (derived) or >= 1");
+    s.sim.yaw_rate_gain = q.get_double("yaw_rate_gain", s.sim.yaw_rate_gain);
+    require_non_negative(q, "yaw_rate_gain", s.sim.yaw_rate_gain);
     q.finish();
   } else {
     r.mark_used("sim");
   }
   r.finish();
   if (s.com_height <= s.wheel_radius * 0.5) r.fail("com_height", "must be above half the wheel radius");
+  if (s.ground_clearance >= s.body_height) r.fail("ground_clearance", "must be below body_height");
   return s;
 }
 

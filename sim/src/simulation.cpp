@@ -1,0 +1,613 @@
+#include "capbench/sim/simulation.hpp"
+
+#include <BulletCollision/CollisionDispatch/btInternalEdgeUtility.h>
+#include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+#include <BulletCollision/CollisionShapes/btTriangleInfoMap.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <sstream>
+
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/rng.hpp"
+#include "skid_steer_vehicle.hpp"
+
+namespace capbench {
+
+using namespace sim_detail;
+
+namespace {
+
+constexpr double kGravity = 9.81;
+constexpr double kDeg = M_PI / 180.0;
+
+// Bullet reports the raw triangle normal where the chassis slides over a shared
+// edge of two terrain triangles; this replaces it by the smoothed one. Bullet only
+// offers a process-wide hook for it; the function is stateless and every
+// Simulation installs the same one.
+bool adjust_internal_edges(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int part0, int index0,
+                           const btCollisionObjectWrapper* w1, int part1, int index1) {
+  btAdjustInternalEdgeContacts(cp, w1, w0, part1, index1);
+  btAdjustInternalEdgeContacts(cp, w0, w1, part0, index0);
+  return true;
+}
+
+btVector3 bt(double x, double y, double z) {
+  return btVector3(static_cast<btScalar>(x), static_cast<btScalar>(y), static_cast<btScalar>(z));
+}
+
+bool finite3(const btVector3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(prec);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string to_string(SimStatus s) {
+  switch (s) {
+    case SimStatus::kRunning: return "running";
+    case SimStatus::kTippedOver: return "tipped_over";
+    case SimStatus::kCollision: return "collision";
+    case SimStatus::kStuck: return "stuck";
+    case SimStatus::kOutOfMap: return "out_of_map";
+    case SimStatus::kNumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+void SimConfig::validate(const std::string& file) const {
+  auto fail = [&](const std::string& field, double v, const std::string& rule) {
+    std::ostringstream s;
+    s << "sim." << field << " = " << v << ": " << rule;
+    throw InputError(file, "sim." + field, s.str());
+  };
+  if (!(physics_hz >= 60.0 && physics_hz <= 20000.0)) fail("physics_hz", physics_hz, "must be in [60, 20000]");
+  if (!(tip_angle_deg > 0.0 && tip_angle_deg < 90.0)) fail("tip_angle_deg", tip_angle_deg, "must be in (0, 90)");
+  if (!(wheels_off_s > 0.0)) fail("wheels_off_s", wheels_off_s, "must be > 0");
+  if (!(stuck_window_s > 0.0)) fail("stuck_window_s", stuck_window_s, "must be > 0");
+  if (!(stuck_progress_m >= 0.0)) fail("stuck_progress_m", stuck_progress_m, "must be >= 0");
+  if (!(map_resolution_m > 0.0)) fail("map_resolution_m", map_resolution_m, "must be > 0");
+  if (!(map_size_m >= 2.0 * map_resolution_m)) fail("map_size_m", map_size_m, "must be >= 2 * map_resolution_m");
+  if (!(map_noise_m >= 0.0)) fail("map_noise_m", map_noise_m, "must be >= 0");
+  if (!(imu_noise_rad >= 0.0)) fail("imu_noise_rad", imu_noise_rad, "must be >= 0");
+}
+
+struct Simulation::Impl {
+  SimConfig cfg;
+  RobotSpec robot;
+  std::string world_file;
+  Heightfield ground;
+  std::vector<Tree> trees;
+  double dt = 0.0;
+  // Bullet works in single precision, so it runs in a frame centred on the terrain's
+  // bounding box: world = bullet + offset.
+  double off_x = 0.0, off_y = 0.0, off_z = 0.0;
+  double ray_top = 0.0, ray_bottom = 0.0;  // [m] bullet frame z range of map rays
+
+  std::vector<float> heights;  // the terrain shape reads this array; it must outlive it
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> dworld;
+  std::unique_ptr<btHeightfieldTerrainShape> terrain_shape;
+  std::unique_ptr<btTriangleInfoMap> edge_info;
+  std::unique_ptr<btRigidBody> terrain_body;
+  std::vector<std::unique_ptr<btCylinderShapeZ>> tree_shapes;
+  std::vector<std::unique_ptr<btRigidBody>> tree_bodies;
+  std::unique_ptr<btBoxShape> box_shape;
+  std::unique_ptr<btCompoundShape> chassis_shape;
+  std::unique_ptr<btRigidBody> chassis;
+  std::unique_ptr<FilteredVehicleRaycaster> raycaster;
+  std::unique_ptr<SkidSteerVehicle> vehicle;
+
+  // Drive state.
+  double cmd_v = 0.0, cmd_w = 0.0;  // held command
+  double ref_v = 0.0, ref_w = 0.0;  // after the acceleration limits
+  double yaw_trim = 0.0;            // [rad/s] gyro loop integral
+  double wheel_left = 0.0, wheel_right = 0.0;  // [m/s] motor surface speeds
+  double turn_factor = 1.0;
+
+  // Time and events.
+  std::int64_t steps = 0;
+  std::optional<SimEvent> event;
+  std::array<double, 4> pair_off_s{};  // left, right, front, rear pairs off the ground [s]
+  struct Sample {
+    double t, x, y, yaw;
+  };
+  std::deque<Sample> progress;  // while commanded
+  double yaw_unwrapped = 0.0, last_yaw = 0.0;
+  std::int64_t progress_stride = 1;
+
+  // Sensing.
+  Rng imu_rng, map_rng;
+  GridGeometry lattice;           // map lattice over the whole world
+  std::vector<float> map_cache;   // ray-cast height per lattice point, NaN until cast
+  double max_tree_top = -std::numeric_limits<double>::infinity();
+  std::vector<double> tree_tops;  // [m] world z of each trunk's top
+
+  Impl(const World& world, const RobotSpec& spec, const SimConfig& config, const Pose2& start);
+  ~Impl();
+  void build_terrain();
+  void build_trees();
+  void build_robot(const Pose2& start);
+  void check_start(const Pose2& start) const;
+  void drive(double step);
+  void detect_events();
+  void raise(SimStatus s, const std::string& detail) {
+    if (!event) event = SimEvent{s, static_cast<double>(steps) * dt, detail};
+  }
+  SimState truth() const;
+  double cast_height(double x, double y) const;  // world frame
+  double time() const { return static_cast<double>(steps) * dt; }
+};
+
+Simulation::Impl::Impl(const World& world, const RobotSpec& spec, const SimConfig& config, const Pose2& start)
+    : cfg(config),
+      robot(spec),
+      world_file(world.file),
+      ground(world.ground),
+      trees(world.trees),
+      imu_rng(Rng::mix(config.seed, 0x494d55)),
+      map_rng(Rng::mix(config.seed, 0x4d4150)) {
+  cfg.validate();
+  if (ground.empty() || ground.nx() < 2 || ground.ny() < 2)
+    throw InputError(world.file, "terrain", "the world has no ground heightfield");
+  if (!std::isfinite(start.yaw)) throw InputError(world.file, "start", "yaw is not finite");
+  check_start(start);
+  dt = 1.0 / cfg.physics_hz;
+  progress_stride = std::max<std::int64_t>(1, std::llround(0.05 / dt));
+  const double a = robot.wheelbase / 2, b = robot.track / 2;
+  turn_factor = robot.sim.turn_slip_factor > 0.0 ? robot.sim.turn_slip_factor : (a * a + b * b) / (b * b);
+
+  collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+  dispatcher = std::make_unique<btCollisionDispatcher>(collision_config.get());
+  broadphase = std::make_unique<btDbvtBroadphase>();
+  solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+  dworld = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
+                                                     collision_config.get());
+  dworld->setGravity(btVector3(0, 0, static_cast<btScalar>(-kGravity)));
+  build_terrain();
+  build_trees();
+  build_robot(start);
+
+  const auto& g = ground.geometry();
+  const int n = static_cast<int>(std::floor(g.size_x() / cfg.map_resolution_m + 1e-9)) + 1;
+  const int m = static_cast<int>(std::floor(g.size_y() / cfg.map_resolution_m + 1e-9)) + 1;
+  lattice = GridGeometry{g.origin_x, g.origin_y, cfg.map_resolution_m, n, m};
+}
+
+Simulation::Impl::~Impl() {
+  if (dworld) {
+    if (vehicle) dworld->removeAction(vehicle.get());
+    if (chassis) dworld->removeRigidBody(chassis.get());
+    for (auto& t : tree_bodies) dworld->removeRigidBody(t.get());
+    if (terrain_body) dworld->removeRigidBody(terrain_body.get());
+  }
+  vehicle.reset();
+  raycaster.reset();
+  chassis.reset();
+  tree_bodies.clear();
+  terrain_body.reset();
+  dworld.reset();
+}
+
+void Simulation::Impl::check_start(const Pose2& start) const {
+  World probe;  // check_position needs only the ground, the trees and the file
+  probe.file = world_file;
+  probe.ground = ground;
+  probe.trees = trees;
+  probe.check_position(start.x, start.y, 0.0, "start");
+  // The body rectangle must not overlap a trunk either.
+  const double c = std::cos(start.yaw), s = std::sin(start.yaw);
+  const double hl = robot.body_length / 2, hw = std::max(robot.body_width, robot.track + robot.wheel_width) / 2;
+  for (const auto& t : trees) {
+    const double dx = t.x - start.x, dy = t.y - start.y;
+    const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+    const double ex = std::max(0.0, std::fabs(lx) - hl), ey = std::max(0.0, std::fabs(ly) - hw);
+    if (ex * ex + ey * ey < t.radius * t.radius) {
+      std::ostringstream m;
+      m << "the robot at (" << start.x << ", " << start.y << ", " << start.yaw << ") overlaps the tree at (" << t.x
+        << ", " << t.y << ")";
+      throw InputError(world_file, "start", m.str());
+    }
+  }
+}
+
+void Simulation::Impl::build_terrain() {
+  const auto& g = ground.geometry();
+  const double zmin = ground.z_min(), zmax = ground.z_max();
+  off_x = g.origin_x + g.size_x() / 2;
+  off_y = g.origin_y + g.size_y() / 2;
+  off_z = (zmin + zmax) / 2;
+  heights.resize(ground.data().size());
+  for (std::size_t k = 0; k < heights.size(); ++k) heights[k] = static_cast<float>(ground.data()[k] - off_z);
+  // The shape centres itself on its bounding box; a symmetric pad keeps that centre
+  // at off_z and gives a flat world a non-degenerate box.
+  const double half = (zmax - zmin) / 2 + 0.01;
+  terrain_shape = std::make_unique<btHeightfieldTerrainShape>(g.nx, g.ny, heights.data(), static_cast<btScalar>(-half),
+                                                              static_cast<btScalar>(half), 2, false);
+  terrain_shape->setLocalScaling(bt(g.resolution, g.resolution, 1.0));
+  edge_info = std::make_unique<btTriangleInfoMap>();
+  btGenerateInternalEdgeInfo(terrain_shape.get(), edge_info.get());
+  btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, terrain_shape.get());
+  info.m_friction = static_cast<btScalar>(robot.sim.friction);
+  terrain_body = std::make_unique<btRigidBody>(info);
+  terrain_body->setCollisionFlags(terrain_body->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT |
+                                  btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+  terrain_body->setUserIndex(-1);
+  gContactAddedCallback = adjust_internal_edges;
+  dworld->addRigidBody(terrain_body.get(), kGroupTerrain, kGroupRobot | kGroupRay);
+  ray_top = zmax - off_z + 1.0;
+  ray_bottom = zmin - off_z - 1.0;
+}
+
+void Simulation::Impl::build_trees() {
+  for (std::size_t k = 0; k < trees.size(); ++k) {
+    const Tree& t = trees[k];
+    // The trunk reaches from below the lowest ground under it to `height` above the
+    // ground at its axis (as World::mapped_heights burns it in).
+    const double base = ground.height(t.x, t.y);
+    double low = base;
+    for (int q = 0; q < 8; ++q)
+      low = std::min(low, ground.height(t.x + t.radius * std::cos(q * M_PI / 4), t.y + t.radius * std::sin(q * M_PI / 4)));
+    const double bottom = low - 0.5, top = base + t.height;
+    max_tree_top = std::max(max_tree_top, top);
+    tree_tops.push_back(top);
+    auto shape = std::make_unique<btCylinderShapeZ>(bt(t.radius, t.radius, (top - bottom) / 2));
+    // Bullet rounds a cylinder's rim by its collision margin (4 cm by default);
+    // the map's rays would see a trunk top that droops towards its edge.
+    shape->setMargin(btScalar(0.001));
+    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
+    info.m_startWorldTransform.setOrigin(bt(t.x - off_x, t.y - off_y, (top + bottom) / 2 - off_z));
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(static_cast<int>(k));
+    dworld->addRigidBody(body.get(), kGroupTree, kGroupRobot | kGroupRay);
+    tree_shapes.push_back(std::move(shape));
+    tree_bodies.push_back(std::move(body));
+  }
+  if (!trees.empty()) ray_top = std::max(ray_top, max_tree_top - off_z + 1.0);
+}
+
+void Simulation::Impl::build_robot(const Pose2& start) {
+  const double a = robot.wheelbase / 2, b = robot.track / 2;
+  const double mass = robot.total_mass();
+  const RobotSpec::Sim& p = robot.sim;
+  // The body box spans ground_clearance..body_height above flat ground; the centre
+  // of mass sits at com_height (a parameter, the paper's h), so the box is offset.
+  const double box_h = robot.body_height - robot.ground_clearance;
+  const double box_centre = (robot.body_height + robot.ground_clearance) / 2 - robot.com_height;
+  box_shape = std::make_unique<btBoxShape>(bt(robot.body_length / 2, robot.body_width / 2, box_h / 2));
+  chassis_shape = std::make_unique<btCompoundShape>();
+  btTransform child;
+  child.setIdentity();
+  child.setOrigin(bt(0, 0, box_centre));
+  chassis_shape->addChildShape(child, box_shape.get());
+  // Inertia of a solid box of the full robot height (wheels included) about the
+  // centre of mass: close enough for the Scout's yaw and tip dynamics.
+  const double L = robot.body_length, W = robot.body_width, H = robot.body_height;
+  const double dz = H / 2 - robot.com_height;
+  const btVector3 inertia = bt(mass * (W * W + H * H) / 12 + mass * dz * dz, mass * (L * L + H * H) / 12 + mass * dz * dz,
+                               mass * (L * L + W * W) / 12);
+
+  // Spawn on the ground plane through the four wheel contacts, at the static
+  // suspension compression, so the robot starts at rest.
+  const double c = std::cos(start.yaw), s = std::sin(start.yaw);
+  const std::array<std::array<double, 2>, 4> corners{{{a, b}, {a, -b}, {-a, b}, {-a, -b}}};
+  std::array<btVector3, 4> ground_pt;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector3d, 4> gp;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double x = start.x + c * corners[k][0] - s * corners[k][1];
+    const double y = start.y + s * corners[k][0] + c * corners[k][1];
+    gp[k] = Eigen::Vector3d(x, y, ground.height(x, y));
+    centre += gp[k] / 4.0;
+  }
+  Eigen::Vector3d nrm = (gp[0] - gp[3]).cross(gp[1] - gp[2]);
+  if (nrm.z() < 0) nrm = -nrm;
+  nrm.normalize();
+  Eigen::Vector3d fwd(c, s, 0.0);
+  fwd = (fwd - nrm * nrm.dot(fwd)).normalized();
+  const Eigen::Vector3d left = nrm.cross(fwd);
+  const Eigen::Vector3d com = centre + nrm * robot.com_height;
+  btMatrix3x3 basis(static_cast<btScalar>(fwd.x()), static_cast<btScalar>(left.x()), static_cast<btScalar>(nrm.x()),
+                    static_cast<btScalar>(fwd.y()), static_cast<btScalar>(left.y()), static_cast<btScalar>(nrm.y()),
+                    static_cast<btScalar>(fwd.z()), static_cast<btScalar>(left.z()), static_cast<btScalar>(nrm.z()));
+  btTransform pose(basis, bt(com.x() - off_x, com.y() - off_y, com.z() - off_z));
+
+  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), nullptr, chassis_shape.get(), inertia);
+  info.m_startWorldTransform = pose;
+  info.m_friction = static_cast<btScalar>(p.friction);
+  chassis = std::make_unique<btRigidBody>(info);
+  chassis->setActivationState(DISABLE_DEACTIVATION);
+  chassis->setUserIndex(-2);
+  dworld->addRigidBody(chassis.get(), kGroupRobot, kGroupTerrain | kGroupTree);
+
+  raycaster = std::make_unique<FilteredVehicleRaycaster>(dworld.get());
+  btRaycastVehicle::btVehicleTuning tuning;
+  tuning.m_suspensionStiffness = static_cast<btScalar>(p.suspension_stiffness);
+  tuning.m_suspensionCompression = static_cast<btScalar>(p.suspension_compression);
+  tuning.m_suspensionDamping = static_cast<btScalar>(p.suspension_damping);
+  tuning.m_maxSuspensionTravelCm = static_cast<btScalar>(p.max_suspension_travel * 100.0);
+  tuning.m_maxSuspensionForce = static_cast<btScalar>(mass * kGravity * 20.0);
+  tuning.m_frictionSlip = static_cast<btScalar>(p.friction);  // unused by our friction model
+  TyreModel tyre;
+  tyre.mu = p.friction;
+  tyre.stick_length = p.friction_stick_length;
+  tyre.damping_ratio = p.friction_damping_ratio;
+  tyre.gravity = kGravity;
+  vehicle = std::make_unique<SkidSteerVehicle>(tuning, chassis.get(), raycaster.get(), tyre);
+  vehicle->setCoordinateSystem(1, 2, 0);  // right = y, up = z, forward = x
+  // Hard points: the wheel bottom lies com_height below the centre of mass when
+  // each spring carries a quarter of the weight (compression g / (4 k)).
+  const double static_compression = kGravity / (4.0 * p.suspension_stiffness);
+  const double hard_z = -robot.com_height + robot.wheel_radius + p.suspension_rest_length - static_compression;
+  for (std::size_t k = 0; k < 4; ++k) {
+    btWheelInfo& w = vehicle->addWheel(bt(corners[k][0], corners[k][1], hard_z), btVector3(0, 0, -1),
+                                       btVector3(0, -1, 0), static_cast<btScalar>(p.suspension_rest_length),
+                                       static_cast<btScalar>(robot.wheel_radius), tuning, k < 2);
+    w.m_rollInfluence = 1.0;  // < 1 hides the roll moment and the robot would not tip below ~54 deg
+  }
+  {
+    const Eigen::Vector3d g(0.0, 0.0, -kGravity);
+    const double gn = -g.dot(nrm);
+    vehicle->preload_tyres(g.dot(fwd) / gn, g.dot(left) / gn);
+  }
+  dworld->addAction(vehicle.get());
+  for (int i = 0; i < vehicle->getNumWheels(); ++i) vehicle->updateWheelTransform(i, false);
+  last_yaw = std::atan2(basis[1][0], basis[0][0]);
+}
+
+void Simulation::Impl::drive(double step) {
+  const double dv = robot.max_accel * step, dw = robot.max_yaw_accel * step;
+  ref_v += std::clamp(cmd_v - ref_v, -dv, dv);
+  ref_w += std::clamp(cmd_w - ref_w, -dw, dw);
+  const btTransform& tr = chassis->getCenterOfMassTransform();
+  const double gyro_z = chassis->getAngularVelocity().dot(tr.getBasis().getColumn(2));
+  int contacts = 0;
+  for (int i = 0; i < vehicle->getNumWheels(); ++i) contacts += vehicle->getWheelInfo(i).m_raycastInfo.m_isInContact;
+  if (cmd_v == 0.0 && cmd_w == 0.0 && ref_v == 0.0 && ref_w == 0.0) {
+    yaw_trim = 0.0;  // standing still: the motors hold, nothing to trim
+  } else if (contacts >= 2) {
+    // Integral trim on the gyro's yaw rate: the scrub of skid steering depends on
+    // load and terrain, which no fixed turn factor captures.
+    yaw_trim += robot.sim.yaw_rate_gain * (ref_w - gyro_z) * step;
+    yaw_trim = std::clamp(yaw_trim, -robot.max_yaw_rate, robot.max_yaw_rate);
+  }
+  const double half_track = robot.track / 2;
+  const double w_wheels = turn_factor * (ref_w + yaw_trim);
+  double tl = ref_v - w_wheels * half_track, tr_ = ref_v + w_wheels * half_track;
+  const double peak = std::max(std::fabs(tl), std::fabs(tr_));
+  if (peak > robot.sim.max_wheel_speed) {
+    tl *= robot.sim.max_wheel_speed / peak;
+    tr_ *= robot.sim.max_wheel_speed / peak;
+  }
+  // First-order speed loop, discretised exactly so its response is the same at any step.
+  const double alpha = 1.0 - std::exp(-step / robot.sim.drive_time_constant);
+  wheel_left += (tl - wheel_left) * alpha;
+  wheel_right += (tr_ - wheel_right) * alpha;
+  vehicle->set_wheel_speeds(wheel_left, wheel_right);
+}
+
+SimState Simulation::Impl::truth() const {
+  SimState st;
+  st.t = time();
+  const btTransform& tr = chassis->getCenterOfMassTransform();
+  const btMatrix3x3& R = tr.getBasis();
+  const btVector3& o = tr.getOrigin();
+  st.pose.x = static_cast<double>(o.x()) + off_x;
+  st.pose.y = static_cast<double>(o.y()) + off_y;
+  st.z = static_cast<double>(o.z()) + off_z;
+  // ZYX (yaw, pitch, roll) Euler angles of the body frame, as an attitude filter reports.
+  st.yaw = std::atan2(static_cast<double>(R[1][0]), static_cast<double>(R[0][0]));
+  st.pitch = std::asin(std::clamp(-static_cast<double>(R[2][0]), -1.0, 1.0));
+  st.roll = std::atan2(static_cast<double>(R[2][1]), static_cast<double>(R[2][2]));
+  st.pose.yaw = st.yaw;
+  // Bullet adds gravity at the start of a step and the wheel forces cancel it at the
+  // end, so the stored velocity of a robot at rest is -g*dt; the velocity the next
+  // position update uses is the stored one plus g*dt.
+  const btVector3 lin = chassis->getLinearVelocity() + dworld->getGravity() * static_cast<btScalar>(dt);
+  st.v = lin.dot(R.getColumn(0));
+  st.omega = chassis->getAngularVelocity().z();
+  st.cmd_v = cmd_v;
+  st.cmd_omega = cmd_w;
+  for (int i = 0; i < 4; ++i)
+    st.wheel_contact[static_cast<std::size_t>(i)] = vehicle->getWheelInfo(i).m_raycastInfo.m_isInContact;
+  return st;
+}
+
+void Simulation::Impl::detect_events() {
+  const btTransform& tr = chassis->getCenterOfMassTransform();
+  const btVector3& o = tr.getOrigin();
+  if (!finite3(o) || !finite3(chassis->getLinearVelocity()) || !finite3(chassis->getAngularVelocity()) ||
+      !std::isfinite(tr.getBasis()[2][2])) {
+    raise(SimStatus::kNumericalFailure, "non-finite robot state");
+    return;
+  }
+  const SimState st = truth();
+  if (!ground.contains(st.pose.x, st.pose.y) || st.z < ground.z_min() - 2.0) {
+    raise(SimStatus::kOutOfMap, "robot at (" + fmt(st.pose.x) + ", " + fmt(st.pose.y) + ") left the map");
+    return;
+  }
+  const double tilt = std::acos(std::clamp(static_cast<double>(tr.getBasis()[2][2]), -1.0, 1.0));
+  if (tilt > cfg.tip_angle_deg * kDeg) {
+    raise(SimStatus::kTippedOver, "tilt " + fmt(tilt / kDeg, 1) + " deg > " + fmt(cfg.tip_angle_deg, 1) + " deg");
+    return;
+  }
+  static constexpr std::array<std::array<int, 2>, 4> kPairs{{{0, 2}, {1, 3}, {0, 1}, {2, 3}}};
+  static constexpr std::array<const char*, 4> kPairName{"left", "right", "front", "rear"};
+  for (std::size_t p = 0; p < 4; ++p) {
+    const bool off = !st.wheel_contact[static_cast<std::size_t>(kPairs[p][0])] &&
+                     !st.wheel_contact[static_cast<std::size_t>(kPairs[p][1])];
+    pair_off_s[p] = off ? pair_off_s[p] + dt : 0.0;
+    if (pair_off_s[p] > cfg.wheels_off_s) {
+      raise(SimStatus::kTippedOver, std::string(kPairName[p]) + " wheels off the ground for " +
+                                        fmt(cfg.wheels_off_s, 2) + " s (tilt " + fmt(tilt / kDeg, 1) + " deg)");
+      return;
+    }
+  }
+  // Chassis against a trunk: Bullet's contact manifolds.
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
+    const btCollisionObject* b0 = man->getBody0();
+    const btCollisionObject* b1 = man->getBody1();
+    const btCollisionObject* other = b0 == chassis.get() ? b1 : (b1 == chassis.get() ? b0 : nullptr);
+    if (!other || other->getUserIndex() < 0) continue;
+    for (int k = 0; k < man->getNumContacts(); ++k)
+      if (man->getContactPoint(k).getDistance() <= btScalar(0.001)) {
+        const Tree& t = trees[static_cast<std::size_t>(other->getUserIndex())];
+        raise(SimStatus::kCollision, "chassis touched the tree at (" + fmt(t.x, 2) + ", " + fmt(t.y, 2) + ")");
+        return;
+      }
+  }
+  // Wheels against a trunk: the wheels are rays to Bullet, so test each wheel's
+  // side-view rectangle (2 r long, wheel_width wide) against the trunk circles.
+  const btVector3 fwd = tr.getBasis().getColumn(0), lat = tr.getBasis().getColumn(1);
+  const double fx = fwd.x(), fy = fwd.y(), fn = std::hypot(fx, fy);
+  for (int i = 0; i < 4; ++i) {
+    const btWheelInfo& w = vehicle->getWheelInfo(i);
+    if (w.m_raycastInfo.m_isInContact && w.m_raycastInfo.m_groundObject) {
+      const auto* hit = static_cast<const btCollisionObject*>(w.m_raycastInfo.m_groundObject);
+      if (hit->getUserIndex() >= 0) {
+        const Tree& t = trees[static_cast<std::size_t>(hit->getUserIndex())];
+        raise(SimStatus::kCollision, "a wheel climbed the tree at (" + fmt(t.x, 2) + ", " + fmt(t.y, 2) + ")");
+        return;
+      }
+    }
+    if (fn < 1e-6) continue;
+    const btVector3 hp = tr * w.m_chassisConnectionPointCS;
+    const btVector3 centre = hp - tr.getBasis().getColumn(2) * w.m_raycastInfo.m_suspensionLength;
+    const double cx = static_cast<double>(centre.x()) + off_x, cy = static_cast<double>(centre.y()) + off_y;
+    const double ux = fx / fn, uy = fy / fn;
+    const double half_len = robot.wheel_radius, half_w = robot.wheel_width / 2 * std::hypot(lat.x(), lat.y());
+    for (const auto& t : trees) {
+      const double dx = t.x - cx, dy = t.y - cy;
+      if (dx * dx + dy * dy > (t.radius + 0.5) * (t.radius + 0.5)) continue;
+      const double lx = ux * dx + uy * dy, ly = -uy * dx + ux * dy;
+      const double ex = std::max(0.0, std::fabs(lx) - half_len), ey = std::max(0.0, std::fabs(ly) - half_w);
+      if (ex * ex + ey * ey < t.radius * t.radius) {
+        raise(SimStatus::kCollision, "a wheel touched the tree at (" + fmt(t.x, 2) + ", " + fmt(t.y, 2) + ")");
+        return;
+      }
+    }
+  }
+  // Stuck: little progress over the window while a motion is commanded. A pivot
+  // turn counts its wheels' arc (yaw change times half the track) as progress.
+  yaw_unwrapped += wrap_angle(st.yaw - last_yaw);
+  last_yaw = st.yaw;
+  if (cmd_v == 0.0 && cmd_w == 0.0) {
+    progress.clear();
+    return;
+  }
+  if (steps % progress_stride == 0) progress.push_back({st.t, st.pose.x, st.pose.y, yaw_unwrapped});
+  while (progress.size() > 1 && st.t - progress[1].t >= cfg.stuck_window_s - 1e-9) progress.pop_front();
+  if (!progress.empty() && st.t - progress.front().t >= cfg.stuck_window_s - 1e-9) {
+    const Sample& s0 = progress.front();
+    const double moved = std::max(std::hypot(st.pose.x - s0.x, st.pose.y - s0.y),
+                                  std::fabs(yaw_unwrapped - s0.yaw) * robot.track / 2);
+    if (moved < cfg.stuck_progress_m)
+      raise(SimStatus::kStuck, "moved " + fmt(moved) + " m in " + fmt(cfg.stuck_window_s, 1) + " s while commanded");
+  }
+}
+
+double Simulation::Impl::cast_height(double x, double y) const {
+  const btVector3 from = bt(x - off_x, y - off_y, ray_top), to = bt(x - off_x, y - off_y, ray_bottom);
+  btCollisionWorld::ClosestRayResultCallback cb(from, to);
+  cb.m_collisionFilterGroup = kGroupRay;
+  cb.m_collisionFilterMask = kGroupTerrain | kGroupTree;
+  dworld->rayTest(from, to, cb);
+  // A ray exactly along a triangle edge can slip through in float arithmetic;
+  // the terrain model's own height is the same surface there.
+  if (!cb.hasHit()) return ground.height(x, y);
+  // A vertical ray can only meet a trunk on its flat top; Bullet's convex ray test
+  // is good to millimetres there, the stored top is exact.
+  const int tree = cb.m_collisionObject ? cb.m_collisionObject->getUserIndex() : -1;
+  if (tree >= 0) return tree_tops[static_cast<std::size_t>(tree)];
+  return static_cast<double>(cb.m_hitPointWorld.z()) + off_z;
+}
+
+Simulation::Simulation(const World& world, const RobotSpec& robot, const SimConfig& config, const Pose2& start)
+    : impl_(std::make_unique<Impl>(world, robot, config, start)) {}
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+void Simulation::set_command(double v, double omega) {
+  if (!std::isfinite(v)) v = 0.0;
+  if (!std::isfinite(omega)) omega = 0.0;
+  impl_->cmd_v = std::clamp(v, -impl_->robot.max_speed, impl_->robot.max_speed);
+  impl_->cmd_w = std::clamp(omega, -impl_->robot.max_yaw_rate, impl_->robot.max_yaw_rate);
+}
+
+void Simulation::step() {
+  Impl& s = *impl_;
+  if (s.event) return;
+  s.drive(s.dt);
+  // maxSubSteps = 0: Bullet takes exactly one step of dt, with no interpolation.
+  s.dworld->stepSimulation(static_cast<btScalar>(s.dt), 0, static_cast<btScalar>(s.dt));
+  ++s.steps;
+  s.detect_events();
+}
+
+void Simulation::run_until(double t) {
+  const auto target = static_cast<std::int64_t>(std::ceil(t / impl_->dt - 1e-9));
+  while (!impl_->event && impl_->steps < target) step();
+}
+
+double Simulation::time() const { return impl_->time(); }
+double Simulation::dt() const { return impl_->dt; }
+SimState Simulation::state() const { return impl_->truth(); }
+
+SimState Simulation::sensed_state() {
+  SimState st = impl_->truth();
+  const double sd = impl_->cfg.imu_noise_rad;
+  if (sd > 0.0) {
+    st.roll += impl_->imu_rng.normal(0.0, sd);
+    st.pitch += impl_->imu_rng.normal(0.0, sd);
+    st.yaw = wrap_angle(st.yaw + impl_->imu_rng.normal(0.0, sd));
+    st.pose.yaw = st.yaw;
+  }
+  return st;
+}
+
+Heightfield Simulation::local_map() {
+  Impl& s = *impl_;
+  const GridGeometry& L = s.lattice;
+  if (s.map_cache.empty())
+    s.map_cache.assign(static_cast<std::size_t>(L.nx) * static_cast<std::size_t>(L.ny),
+                       std::numeric_limits<float>::quiet_NaN());
+  const SimState st = s.truth();
+  const int half = static_cast<int>(std::floor(s.cfg.map_size_m / (2.0 * L.resolution) + 1e-9));
+  const int ci = std::clamp(L.nearest_i(st.pose.x), 0, L.nx - 1), cj = std::clamp(L.nearest_j(st.pose.y), 0, L.ny - 1);
+  const int i0 = std::max(0, ci - half), i1 = std::min(L.nx - 1, ci + half);
+  const int j0 = std::max(0, cj - half), j1 = std::min(L.ny - 1, cj + half);
+  GridGeometry g{L.x_of(i0), L.y_of(j0), L.resolution, i1 - i0 + 1, j1 - j0 + 1};
+  std::vector<double> h(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny));
+  // The scene is static, so a lattice point is ray cast once and then served from
+  // the cache; a moving map casts only the strip it newly uncovers.
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      float& c = s.map_cache[static_cast<std::size_t>(j) * static_cast<std::size_t>(L.nx) + static_cast<std::size_t>(i)];
+      if (std::isnan(c)) c = static_cast<float>(s.cast_height(L.x_of(i), L.y_of(j)) - s.off_z);
+      double z = static_cast<double>(c) + s.off_z;
+      if (s.cfg.map_noise_m > 0.0) z += s.map_rng.normal(0.0, s.cfg.map_noise_m);
+      h[static_cast<std::size_t>(j - j0) * static_cast<std::size_t>(g.nx) + static_cast<std::size_t>(i - i0)] = z;
+    }
+  return Heightfield(g, std::move(h), "<local map>");
+}
+
+const std::optional<SimEvent>& Simulation::event() const { return impl_->event; }
+const SimConfig& Simulation::config() const { return impl_->cfg; }
+const RobotSpec& Simulation::robot() const { return impl_->robot; }
+
+}  // namespace capbench
