@@ -3,8 +3,6 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -294,7 +292,6 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
     opt.minimizer_progress_to_stdout = false;
     ceres::Solver::Summary summary;
     ceres::Solve(opt, &problem, &summary);
-    if (std::getenv("TEB_DEBUG")) std::fprintf(stderr, "%s\n", summary.BriefReport().c_str());
     info.lm_iterations += static_cast<int>(summary.iterations.size());
     info.final_cost = summary.final_cost;
     bool finite = std::isfinite(summary.final_cost);
