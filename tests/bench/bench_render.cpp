@@ -25,7 +25,7 @@ const capbench::World& hilliness() {
 // The default task's straight line, bent into a gentle S: 100 poses, an arrow every
 // ninth, 20 pies of 24 sectors with alternating flags (the sector pattern does not
 // change the cost).
-Scene hilliness_scene(int width, int height) {
+Scene hilliness_scene() {
   const capbench::World& w = hilliness();
   const capbench::Heightfield& h = w.ground;
   Scene s;
@@ -56,8 +56,6 @@ Scene hilliness_scene(int width, int height) {
   const capbench::GridGeometry& g = h.geometry();
   s.camera = orbit_camera({g.origin_x + 0.5 * g.size_x(), g.origin_y + 0.5 * g.size_y(), 0.5 * (h.z_min() + h.z_max())},
                           0.5 * g.size_x());
-  (void)width;
-  (void)height;
   return s;
 }
 
@@ -65,7 +63,7 @@ void render_bench(benchmark::State& state, int samples, bool cold_terrain) {
   RenderConfig cfg;
   cfg.samples = samples;
   Renderer r(cfg);
-  const Scene s = hilliness_scene(cfg.width, cfg.height);
+  const Scene s = hilliness_scene();
   benchmark::DoNotOptimize(r.render(s));  // warm: terrain mesh built and uploaded
   for (auto _ : state) {
     if (cold_terrain) r.clear_cache();
@@ -88,7 +86,7 @@ BENCHMARK(BM_RenderHilliness1280x720NoMsaa)->Unit(benchmark::kMillisecond)->Repe
 
 void BM_EncodePng1280x720(benchmark::State& state) {
   Renderer r;
-  const Image img = r.render(hilliness_scene(1280, 720));
+  const Image img = r.render(hilliness_scene());
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("capbench-bench-render-" + std::to_string(::getpid()) + ".png"))
                                .string();
