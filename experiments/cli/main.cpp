@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   capbench::add_path_command(app);
   capbench::add_episode_commands(app);
   capbench::add_render_command(app);
+  capbench::add_run_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,35 @@
+# The Table I design on the paper's forest scene: undulating ground with trees; the goal
+# is the world's default task, across the tree rows; three global path sources x four local planners x
+# 5 repetitions, v_max = 0.8 m/s and a_max = 0.5 m/s^2 for every planner.
+#
+# How repetitions differ: each repetition k draws, from a seed derived from `seed`,
+# the world, the task and k, a start pose jittered uniformly within +-0.10 m per axis
+# and +-0.05 rad of heading (the same start for every planner and global source of
+# that repetition), and each episode gets its own sensor-noise stream (seed derived
+# from `seed` and the episode id): 1 cm of height noise in the local map and
+# 0.002 rad of attitude noise on the IMU. Global paths are planned once per
+# (source, repetition) on the mapped heights and shared by the four planners.
+#
+#   capbench run experiments/forest.yaml --out results/forest
+name: forest
+description: the Table I design on worlds/forest.yaml (default task, through the trees)
+seed: 2024
+repetitions: 5
+variation:
+  start_xy_m: 0.10
+  start_yaw_rad: 0.05
+  map_noise_m: 0.01
+  imu_noise_rad: 0.002
+settings:
+  episode.timeout_s: 90
+worlds:
+  - {file: ../worlds/forest.yaml, tasks: [default]}
+global_sources:
+  - {source: hybrid_astar}
+  - {source: pf_rrt}
+  - {source: none}
+planners:
+  - {planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5}}
+  - {planner: teb, set: {teb.v_max: 0.8, teb.a_max: 0.5}}
+  - {planner: uneven, set: {uneven.v_max: 0.8, uneven.a_max: 0.5}}
+  - {planner: putn, set: {putn.v_max: 0.8, putn.a_max: 0.5}}

@@ -1,0 +1,90 @@
+#pragma once
+// An experiment file: worlds x tasks x global path sources x local planners x
+// repetitions, read from strict YAML (an unknown key is an error). Every name is
+// checked when the file is loaded (worlds and tasks exist, planners and global
+// sources are known to their factories, every override is understood), so a bad
+// file exits before a single episode runs.
+//
+//   name: table1
+//   seed: 2024                 # experiment seed; every episode seed derives from it
+//   repetitions: 5
+//   variation:                 # what makes repetitions differ
+//     start_xy_m: 0.10         # [m] start position jitter, uniform in +-value per axis
+//     start_yaw_rad: 0.05      # [rad] start heading jitter, uniform in +-value
+//     map_noise_m: 0.01        # [m] -> sim.map_noise_m (seeded per repetition)
+//     imu_noise_rad: 0.002     # [rad] -> sim.imu_noise_rad
+//   settings: {episode.timeout_s: 90}    # episode.*, sim.*, mpc.* KEY: VALUE
+//   worlds:
+//     - {file: ../worlds/hilliness.yaml, tasks: [default]}   # tasks: default = the first
+//   global_sources:
+//     - {source: hybrid_astar}           # name defaults to source; set: {KEY: VALUE}
+//     - {source: none}
+//   planners:
+//     - {planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5}}  # name defaults to planner
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "capbench/experiments/episode.hpp"
+#include "capbench/worlds/robot.hpp"
+#include "capbench/worlds/world.hpp"
+
+namespace capbench {
+
+using KeyValues = std::vector<std::pair<std::string, std::string>>;  // KEY=VALUE in file order
+
+struct ExperimentVariation {
+  double start_xy_m = 0.0;     // [m] half-width of the uniform start position jitter per axis
+  double start_yaw_rad = 0.0;  // [rad] half-width of the uniform start heading jitter
+  double map_noise_m = 0.0;    // [m] std dev of the mapped height noise (sim.map_noise_m)
+  double imu_noise_rad = 0.0;  // [rad] std dev of the attitude noise (sim.imu_noise_rad)
+};
+
+struct ExperimentWorld {
+  std::string file;                  // absolute path
+  World world;
+  RobotSpec robot;
+  std::vector<std::string> tasks;    // names, resolved ("default" = the first task)
+};
+
+struct ExperimentGlobal {
+  std::string name;    // unique within the experiment; used in episode ids and tables
+  std::string source;  // hybrid_astar | pf_rrt | none
+  KeyValues set;
+};
+
+struct ExperimentPlanner {
+  std::string name;     // unique within the experiment
+  std::string planner;  // factory name (cap, teb, ...)
+  KeyValues set;
+};
+
+struct Experiment {
+  std::string file;  // absolute path of the YAML
+  std::string name;
+  std::string description;
+  std::uint64_t seed = 1;
+  int repetitions = 1;
+  ExperimentVariation variation;
+  KeyValues settings;  // episode.* / sim.* / mpc.*
+  EpisodeConfig episode;  // defaults + settings (seed and noise set per episode)
+  std::vector<ExperimentWorld> worlds;
+  std::vector<ExperimentGlobal> globals;
+  std::vector<ExperimentPlanner> planners;
+
+  // Everything that decides the results, with resolved (absolute) world files and
+  // the planners' resolved configs; its hash identifies the experiment for
+  // --resume and merge.
+  nlohmann::ordered_json resolved() const;
+  std::string hash() const;  // 16 hex digits of a 64-bit FNV-1a over resolved().dump()
+};
+
+// Loads and validates an experiment file; throws InputError(file, field, rule, line).
+Experiment load_experiment(const std::string& path);
+
+// 64-bit FNV-1a, for ids and hashes that must not change between platforms.
+std::uint64_t fnv1a64(const std::string& text);
+
+}  // namespace capbench

@@ -1,0 +1,55 @@
+#pragma once
+// Runs the episodes of an experiment on a pool of threads and writes each as it
+// finishes: DIR/episodes/<episode-id>/ is written under a temporary name and renamed
+// when complete, so a folder with that name is a finished episode (the --resume
+// rule), whatever killed the run before. DIR/run.json holds the resolved
+// experiment, its hash and the provenance of every run that wrote into DIR.
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "capbench/experiments/experiment.hpp"
+#include "capbench/experiments/sweep.hpp"
+
+namespace capbench {
+
+struct RunOptions {
+  std::string out_dir;
+  int jobs = 0;            // worker threads; 0 = one per hardware thread
+  bool resume = false;     // skip finished episodes instead of refusing a used folder
+  Shard shard;             // the slice of the episode list to run
+  std::string command_line;  // recorded in run.json
+  std::ostream* progress = nullptr;  // null: silent
+  bool progress_tty = false;         // rewrite one line in place instead of printing lines
+};
+
+struct RunReport {
+  std::size_t total = 0;     // episodes in this shard
+  std::size_t skipped = 0;   // already finished (resume)
+  std::size_t ran = 0;
+  std::size_t reached = 0;   // of those run
+  std::size_t failed = 0;    // ran but did not reach the goal (any status)
+  double wall_time_s = 0.0;
+};
+
+// Throws InputError for an unusable output folder (exit 2, before any episode runs)
+// and RunError-like std::runtime_error when results cannot be written.
+RunReport run_experiment(const Experiment& e, const RunOptions& opt);
+
+// Statuses an episode row can have beyond EpisodeStatus: the runner's own.
+inline constexpr const char* kGlobalPlanFailed = "global_plan_failed";
+inline constexpr const char* kInvalidStart = "invalid_start";
+inline constexpr const char* kEpisodeError = "error";
+
+// Combines the outputs of shards (or partial runs) of one experiment into `out`.
+// Throws InputError when a folder has no run.json or the experiment hashes differ.
+struct MergeReport {
+  std::size_t copied = 0, already_present = 0, expected = 0;
+};
+MergeReport merge_runs(const std::vector<std::string>& dirs, const std::string& out, const std::string& command_line);
+
+// The episode ids that have a finished folder under DIR/episodes.
+std::vector<std::string> finished_episodes(const std::string& dir);
+
+}  // namespace capbench

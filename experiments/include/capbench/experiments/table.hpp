@@ -1,0 +1,76 @@
+#pragma once
+// Table I from a run folder: the episodes' summary.json files grouped into cells
+// (world, task, global source, planner); Upsilon and T as means over the successful
+// repetitions, success rates, and percentile-bootstrap intervals of the means.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace capbench {
+
+struct EpisodeRow {
+  std::string id, world, task, global, global_source, planner, local_planner, status;
+  int repetition = 0;
+  bool success = false;
+  std::optional<double> upsilon;  // [rad]
+  std::optional<double> time_s;   // [s] time to goal (successful episodes)
+};
+
+// Every finished episode under DIR/episodes (sorted by id); throws InputError for a
+// folder without episodes or an unreadable summary.
+std::vector<EpisodeRow> load_episode_rows(const std::string& dir);
+
+struct SampleStats {
+  int n = 0;
+  double mean = 0.0, std = 0.0;      // std: sample standard deviation (n - 1), 0 for n < 2
+  double ci_lo = 0.0, ci_hi = 0.0;   // 95 % percentile bootstrap interval of the mean
+};
+// `seed` makes the bootstrap repeatable; `resamples` draws with replacement.
+SampleStats sample_stats(const std::vector<double>& x, std::uint64_t seed, int resamples = 2000);
+
+struct Cell {
+  std::string world, task, global, global_source, planner, local_planner;
+  int episodes = 0, successes = 0;
+  SampleStats upsilon, time;  // over successful episodes only
+  std::map<std::string, int> statuses;  // status -> count
+  double success_rate() const { return episodes ? static_cast<double>(successes) / episodes : 0.0; }
+};
+
+struct ResultTable {
+  std::string experiment;
+  std::vector<std::pair<std::string, std::string>> scenes;  // (world, task) in order
+  std::vector<std::string> globals;   // column groups, in experiment order
+  std::vector<std::string> planners;  // rows, in experiment order
+  std::map<std::string, std::string> global_source, local_planner;  // name -> factory name
+  std::map<std::tuple<std::string, std::string, std::string, std::string>, Cell> cells;  // (world, task, global, planner)
+
+  const Cell* cell(const std::string& world, const std::string& task, const std::string& global,
+                   const std::string& planner) const;
+};
+
+// Groups rows into cells; the order of columns and rows follows DIR/run.json's
+// experiment when there is one, else the names sorted.
+ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& dir = "");
+ResultTable load_table(const std::string& dir);
+
+enum class TableFormat { kMarkdown, kLatex, kCsv };
+TableFormat parse_table_format(const std::string& s);  // md | latex | csv; InputError otherwise
+
+// Table I (Upsilon and T, best in bold, "Fail" where no repetition succeeded) and the
+// statistics table (success rate, mean +- std, bootstrap interval). With `paper`, the
+// published numbers of the paper's Table I are printed beside ours.
+std::string format_table(const ResultTable& t, TableFormat f, bool paper);
+
+// Display names of Table I.
+std::string planner_label(const std::string& name, const std::string& factory_name);
+std::string global_label(const std::string& name, const std::string& source);
+
+// The paper's Table I: (Upsilon [rad], T [s]) per (local planner, global source);
+// nullopt for "Fail"; no entry for a pair the paper does not have.
+std::optional<std::optional<std::pair<double, double>>> paper_value(const std::string& local_planner,
+                                                                     const std::string& global_source);
+
+}  // namespace capbench

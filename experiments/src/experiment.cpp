@@ -1,0 +1,254 @@
+#include "capbench/experiments/experiment.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include "capbench/baselines/global_sources.hpp"
+#include "capbench/experiments/episode_output.hpp"
+#include "capbench/experiments/planner_factory.hpp"
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/yaml_reader.hpp"
+
+namespace capbench {
+
+namespace fs = std::filesystem;
+
+std::uint64_t fnv1a64(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+namespace {
+
+// Names become folder names and CSV cells: keep them to a safe alphabet.
+void check_name(const YamlReader& r, const std::string& key, const std::string& name) {
+  if (name.empty()) r.fail(key, "must not be empty");
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '-' || c == '.';
+    if (!ok) r.fail(key, "'" + name + "': only letters, digits, '_', '-' and '.' are allowed");
+  }
+}
+
+// A mapping of scalar KEY: VALUE pairs, in file order.
+KeyValues read_key_values(const YamlReader& r, const std::string& key) {
+  r.mark_used(key);
+  KeyValues out;
+  if (!r.has(key)) return out;
+  const YAML::Node n = r.node()[key];
+  if (!n.IsMap()) r.fail(key, "expected a mapping of KEY: VALUE");
+  std::set<std::string> seen;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    const std::string k = it->first.Scalar();
+    if (!it->second.IsScalar()) r.fail(key, "'" + k + "': expected a scalar value");
+    if (!seen.insert(k).second) r.fail(key, "'" + k + "' is given twice");
+    out.emplace_back(k, it->second.Scalar());
+  }
+  return out;
+}
+
+// Re-throws a factory's "<cli>" error as an error of this file and field.
+template <class F>
+void as_file_error(const YamlReader& r, const std::string& key, F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    const std::string what = e.field().empty() ? e.rule() : e.field() + ": " + e.rule();
+    r.fail(key, what);
+  }
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+Experiment load_experiment(const std::string& path) {
+  const YAML::Node root = load_yaml_file(path);
+  Experiment e;
+  e.file = fs::absolute(path).lexically_normal().string();
+  const YamlReader r(root, e.file);
+  e.name = r.get_string("name");
+  check_name(r, "name", e.name);
+  e.description = r.get_string("description", "");
+  e.seed = r.get_u64("seed", 1);
+  e.repetitions = r.get_int("repetitions");
+  if (e.repetitions < 1) r.fail("repetitions", "= " + std::to_string(e.repetitions) + ": must be >= 1");
+  if (e.repetitions > 10000) r.fail("repetitions", "= " + std::to_string(e.repetitions) + ": must be <= 10000");
+
+  if (r.has("variation")) {
+    const YamlReader v = r.child("variation");
+    e.variation.start_xy_m = v.get_double("start_xy_m", 0.0);
+    e.variation.start_yaw_rad = v.get_double("start_yaw_rad", 0.0);
+    e.variation.map_noise_m = v.get_double("map_noise_m", 0.0);
+    e.variation.imu_noise_rad = v.get_double("imu_noise_rad", 0.0);
+    require_non_negative(v, "start_xy_m", e.variation.start_xy_m);
+    require_non_negative(v, "start_yaw_rad", e.variation.start_yaw_rad);
+    require_non_negative(v, "map_noise_m", e.variation.map_noise_m);
+    require_non_negative(v, "imu_noise_rad", e.variation.imu_noise_rad);
+    v.finish();
+  } else {
+    r.mark_used("variation");
+  }
+
+  e.settings = read_key_values(r, "settings");
+  for (const auto& [k, val] : e.settings) {
+    bool known = false;
+    as_file_error(r, "settings", [&] { known = apply_episode_setting(e.episode, k, val); });
+    if (!known) r.fail("settings", "'" + k + "': only episode.*, sim.* and mpc.* keys belong here (planner keys go under planners[].set)");
+    if (k == "sim.seed" || k == "sim.map_noise_m" || k == "sim.imu_noise_rad")
+      r.fail("settings", "'" + k + "' is set per repetition: use seed and variation instead");
+  }
+  e.episode.sim.map_noise_m = e.variation.map_noise_m;
+  e.episode.sim.imu_noise_rad = e.variation.imu_noise_rad;
+  as_file_error(r, "settings", [&] { e.episode.validate(e.file); });
+
+  const fs::path base = fs::path(e.file).parent_path();
+  const auto worlds = r.children("worlds");
+  if (worlds.empty()) r.fail("worlds", "needs at least one world");
+  std::set<std::string> world_names;
+  for (const YamlReader& w : worlds) {
+    ExperimentWorld ew;
+    const fs::path f = w.get_string("file");
+    ew.file = (f.is_absolute() ? f : base / f).lexically_normal().string();
+    try {
+      ew.world = load_world(ew.file);
+      ew.robot = load_robot(ew.world.robot_file);
+    } catch (const InputError& err) {
+      w.fail("file", "'" + ew.file + "': " + err.what());
+    }
+    if (!world_names.insert(ew.world.name).second) w.fail("file", "world '" + ew.world.name + "' is listed twice");
+    w.mark_used("tasks");
+    std::vector<std::string> tasks;
+    if (w.has("tasks")) {
+      const YAML::Node tn = w.node()["tasks"];
+      if (!tn.IsSequence() || tn.size() == 0) w.fail("tasks", "expected a non-empty list of task names");
+      for (std::size_t i = 0; i < tn.size(); ++i) {
+        if (!tn[i].IsScalar()) w.fail("tasks", "expected task names");
+        tasks.push_back(tn[i].Scalar());
+      }
+    } else {
+      tasks.push_back("default");
+    }
+    std::set<std::string> seen;
+    for (std::string& t : tasks) {
+      if (ew.world.tasks.empty()) w.fail("tasks", "world '" + ew.world.name + "' has no task");
+      if (t == "default" && !ew.world.tasks.empty()) t = ew.world.tasks.front().name;
+      as_file_error(w, "tasks", [&] { (void)ew.world.task(t); });
+      if (!seen.insert(t).second) w.fail("tasks", "task '" + t + "' is listed twice");
+      const Task& task = ew.world.task(t);
+      as_file_error(w, "tasks", [&] { ew.world.check_position(task.start.x, task.start.y, 0.0, "tasks." + t + ".start"); });
+    }
+    ew.tasks = tasks;
+    w.finish();
+    e.worlds.push_back(std::move(ew));
+  }
+
+  const auto globals = r.children("global_sources");
+  if (globals.empty()) r.fail("global_sources", "needs at least one entry (use {source: none} for target only)");
+  std::set<std::string> global_names;
+  for (const YamlReader& g : globals) {
+    ExperimentGlobal eg;
+    eg.source = g.get_string("source");
+    eg.name = g.get_string("name", eg.source);
+    check_name(g, "name", eg.name);
+    eg.set = read_key_values(g, "set");
+    const auto known = global_source_names();
+    bool ok = false;
+    for (const auto& k : known) ok = ok || k == eg.source;
+    if (!ok) g.fail("source", "unknown global path source '" + eg.source + "' (known: " + join(known) + ")");
+    if (!global_names.insert(eg.name).second) g.fail("name", "duplicate global source name '" + eg.name + "'");
+    for (const auto& ew : e.worlds)
+      as_file_error(g, "set", [&] { (void)make_global_path_source(eg.source, ew.robot, 0, eg.set); });
+    g.finish();
+    e.globals.push_back(std::move(eg));
+  }
+
+  const auto planners = r.children("planners");
+  if (planners.empty()) r.fail("planners", "needs at least one planner");
+  std::set<std::string> planner_names;
+  for (const YamlReader& p : planners) {
+    ExperimentPlanner ep;
+    ep.planner = p.get_string("planner");
+    ep.name = p.get_string("name", ep.planner);
+    check_name(p, "name", ep.name);
+    ep.set = read_key_values(p, "set");
+    const auto known = local_planner_names();
+    bool ok = false;
+    for (const auto& k : known) ok = ok || k == ep.planner;
+    if (!ok) p.fail("planner", "unknown local planner '" + ep.planner + "' (known: " + join(known) + ")");
+    if (!planner_names.insert(ep.name).second) p.fail("name", "duplicate planner name '" + ep.name + "'");
+    for (const auto& ew : e.worlds)
+      as_file_error(p, "set", [&] { (void)make_local_planner(ep.planner, ew.robot, ep.set); });
+    p.finish();
+    e.planners.push_back(std::move(ep));
+  }
+  r.finish();
+  return e;
+}
+
+nlohmann::ordered_json Experiment::resolved() const {
+  nlohmann::ordered_json j;
+  j["name"] = name;
+  j["description"] = description;
+  j["seed"] = seed;
+  j["repetitions"] = repetitions;
+  j["variation"] = {{"start_xy_m", variation.start_xy_m},
+                    {"start_yaw_rad", variation.start_yaw_rad},
+                    {"map_noise_m", variation.map_noise_m},
+                    {"imu_noise_rad", variation.imu_noise_rad}};
+  nlohmann::ordered_json ep = to_json(episode);
+  ep["sim"].erase("seed");  // per episode
+  j["episode"] = ep;
+  nlohmann::ordered_json ws = nlohmann::ordered_json::array();
+  for (const auto& w : worlds) {
+    nlohmann::ordered_json tasks = nlohmann::ordered_json::array();
+    for (const auto& t : w.tasks) {
+      const Task& task = w.world.task(t);
+      tasks.push_back({{"name", t},
+                       {"start", {task.start.x, task.start.y, task.start.yaw}},
+                       {"goal", {task.goal_x, task.goal_y}}});
+    }
+    // The world by name and content summary, not by path, so that the same
+    // experiment run from two checkouts still merges.
+    ws.push_back({{"name", w.world.name},
+                  {"file", fs::path(w.file).filename().string()},
+                  {"grid", {w.world.ground.nx(), w.world.ground.ny()}},
+                  {"trees", w.world.trees.size()},
+                  {"robot", w.robot.name},
+                  {"tasks", tasks}});
+  }
+  j["worlds"] = ws;
+  nlohmann::ordered_json gs = nlohmann::ordered_json::array();
+  for (const auto& g : globals) {
+    nlohmann::ordered_json set = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : g.set) set[k] = v;
+    gs.push_back({{"name", g.name}, {"source", g.source}, {"set", set}});
+  }
+  j["global_sources"] = gs;
+  nlohmann::ordered_json ps = nlohmann::ordered_json::array();
+  for (const auto& p : planners) {
+    nlohmann::ordered_json set = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : p.set) set[k] = v;
+    const LocalPlannerInstance inst = make_local_planner(p.planner, worlds.front().robot, p.set);
+    ps.push_back({{"name", p.name}, {"planner", p.planner}, {"set", set}, {"config", inst.config}});
+  }
+  j["planners"] = ps;
+  return j;
+}
+
+std::string Experiment::hash() const {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(resolved().dump())));
+  return buf;
+}
+
+}  // namespace capbench

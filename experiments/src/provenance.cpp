@@ -1,0 +1,99 @@
+#include "capbench/experiments/provenance.hpp"
+
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <thread>
+
+#include "capbench/experiments/episode_output.hpp"
+
+#if __has_include(<LinearMath/btScalar.h>)
+#include <LinearMath/btScalar.h>
+#endif
+#if __has_include(<ceres/version.h>)
+#include <ceres/version.h>
+#endif
+#if __has_include(<ompl/config.h>)
+#include <ompl/config.h>
+#endif
+
+namespace capbench {
+
+namespace {
+
+std::string git_dirty() {
+  FILE* p = ::popen("git status --porcelain --untracked-files=no 2>/dev/null", "r");
+  if (!p) return "unknown";
+  std::array<char, 256> buf{};
+  std::size_t n = 0, got;
+  while ((got = std::fread(buf.data(), 1, buf.size(), p)) > 0) n += got;
+  const int rc = ::pclose(p);
+  if (rc != 0) return "unknown";
+  return n > 0 ? "yes" : "no";
+}
+
+}  // namespace
+
+std::string cpu_model() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto c = line.find(':');
+      if (c != std::string::npos) return line.substr(line.find_first_not_of(' ', c + 1));
+    }
+  }
+  return "unknown";
+}
+
+std::string utc_now_iso8601() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  ::gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+nlohmann::ordered_json run_provenance(const std::string& command_line) {
+  nlohmann::ordered_json j;
+  j["git_revision"] = git_revision();
+  j["git_dirty"] = git_dirty();
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  j["host"] = host[0] ? host : "unknown";
+  j["cpu"] = cpu_model();
+  j["hardware_threads"] = std::thread::hardware_concurrency();
+#if defined(__clang__)
+  j["compiler"] = std::string("clang ") + __clang_version__;
+#elif defined(__GNUC__)
+  j["compiler"] = std::string("gcc ") + __VERSION__;
+#else
+  j["compiler"] = "unknown";
+#endif
+  nlohmann::ordered_json lib;
+  lib["eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                 std::to_string(EIGEN_MINOR_VERSION);
+  lib["nlohmann_json"] = std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                         std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." + std::to_string(NLOHMANN_JSON_VERSION_PATCH);
+#ifdef BT_BULLET_VERSION
+  lib["bullet"] = std::to_string(BT_BULLET_VERSION / 100) + "." + std::to_string(BT_BULLET_VERSION % 100);
+#endif
+#ifdef CERES_VERSION_STRING
+  lib["ceres"] = CERES_VERSION_STRING;
+#endif
+#ifdef OMPL_MAJOR_VERSION
+  lib["ompl"] = std::to_string(OMPL_MAJOR_VERSION) + "." + std::to_string(OMPL_MINOR_VERSION) + "." +
+                std::to_string(OMPL_PATCH_VERSION);
+#endif
+  j["libraries"] = lib;
+  j["date_utc"] = utc_now_iso8601();
+  j["command"] = command_line;
+  return j;
+}
+
+}  // namespace capbench

@@ -1,0 +1,530 @@
+#include "capbench/experiments/runner.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "capbench/baselines/global_sources.hpp"
+#include "capbench/experiments/episode.hpp"
+#include "capbench/experiments/episode_output.hpp"
+#include "capbench/experiments/planner_factory.hpp"
+#include "capbench/experiments/provenance.hpp"
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/terrain_map.hpp"
+
+namespace capbench {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+nlohmann::ordered_json read_json_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw InputError(p.string(), "", "cannot be read");
+  try {
+    return nlohmann::ordered_json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(p.string(), "", std::string("not valid JSON: ") + e.what());
+  }
+}
+
+// A global plan shared by every planner of one (world, task, source, repetition):
+// the first worker to need it plans, the others wait on its mutex.
+struct SharedPlan {
+  std::mutex m;
+  bool done = false;
+  GlobalPlanResult result;
+  std::shared_ptr<const GlobalPath> path;
+  std::string error;  // an exception from the source
+  double wall_ms = 0.0;
+};
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  char buf[32];
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%lds", t);
+  return buf;
+}
+
+// Writes <stem>.npy: a little-endian float32 array of shape (ny, nx), row j = y index.
+void write_npy(const fs::path& path, int nx, int ny, const std::vector<float>& data) {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(ny) + ", " +
+                       std::to_string(nx) + "), }";
+  // Magic (6) + version (2) + length (2) + header + newline, padded to 64 bytes.
+  const std::size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::string out("\x93NUMPY\x01\x00", 8);
+  const auto len = static_cast<std::uint16_t>(header.size());
+  out += static_cast<char>(len & 0xff);
+  out += static_cast<char>(len >> 8);
+  out += header;
+  out.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(float));
+  write_text_atomic(path.string(), out);
+}
+
+// The maps the figure script draws trajectories on: slope [deg] of the bare ground,
+// heights, obstacle samples (trees burnt in, as the global planners see them).
+void write_world_maps(const fs::path& dir, const ExperimentWorld& ew, const TerrainMap& mapped) {
+  fs::create_directories(dir);
+  const Heightfield& g = ew.world.ground;
+  const int nx = g.nx(), ny = g.ny();
+  std::vector<float> slope(static_cast<std::size_t>(nx) * ny), height(slope.size()), obst(slope.size());
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * nx + i;
+      const double x = g.geometry().x_of(i), y = g.geometry().y_of(j);
+      slope[k] = static_cast<float>(g.slope_rad(x, y) * 180.0 / M_PI);
+      height[k] = static_cast<float>(g.at(i, j));
+      obst[k] = mapped.obstacle_cell(i, j) ? 1.0f : 0.0f;
+    }
+  const std::string stem = ew.world.name;
+  write_npy(dir / (stem + "_slope.npy"), nx, ny, slope);
+  write_npy(dir / (stem + "_height.npy"), nx, ny, height);
+  write_npy(dir / (stem + "_obstacles.npy"), nx, ny, obst);
+  nlohmann::ordered_json j;
+  j["world"] = stem;
+  j["origin"] = {g.geometry().origin_x, g.geometry().origin_y};
+  j["resolution"] = g.geometry().resolution;
+  j["shape"] = {ny, nx};
+  j["roll_tip_angle_deg"] = ew.robot.roll_tip_angle() * 180.0 / M_PI;
+  j["pitch_tip_angle_deg"] = ew.robot.pitch_tip_angle() * 180.0 / M_PI;
+  nlohmann::ordered_json trees = nlohmann::ordered_json::array();
+  for (const Tree& t : ew.world.trees) trees.push_back({t.x, t.y, t.radius});
+  j["trees"] = trees;
+  nlohmann::ordered_json tasks = nlohmann::ordered_json::array();
+  for (const Task& t : ew.world.tasks)
+    tasks.push_back({{"name", t.name}, {"start", {t.start.x, t.start.y, t.start.yaw}}, {"goal", {t.goal_x, t.goal_y}}});
+  j["tasks"] = tasks;
+  write_text_atomic((dir / (stem + ".json")).string(), j.dump(2) + "\n");
+}
+
+class Runner {
+ public:
+  Runner(const Experiment& e, const RunOptions& opt) : e_(e), opt_(opt), out_(opt.out_dir), hash_(e.hash()) {}
+
+  RunReport run() {
+    const auto t0 = Clock::now();
+    prepare_folder();
+    const std::vector<EpisodeSpec> mine = select_shard(expand_experiment(e_), opt_.shard);
+    std::vector<EpisodeSpec> todo;
+    RunReport rep;
+    rep.total = mine.size();
+    for (const auto& s : mine) {
+      if (fs::exists(out_ / "episodes" / s.id / "summary.json")) ++rep.skipped;
+      else todo.push_back(s);
+    }
+    write_run_json(rep.total);
+    build_maps();
+
+    total_ = todo.size();
+    int jobs = opt_.jobs > 0 ? opt_.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))));
+    if (opt_.progress) {
+      std::lock_guard<std::mutex> lk(progress_m_);
+      *opt_.progress << "capbench run: " << e_.name << ": " << todo.size() << " episodes to run";
+      if (rep.skipped) *opt_.progress << " (" << rep.skipped << " already finished)";
+      *opt_.progress << " on " << jobs << (jobs == 1 ? " thread" : " threads") << "\n";
+      opt_.progress->flush();
+    }
+    start_ = Clock::now();
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int k = 0; k < jobs; ++k)
+      pool.emplace_back([&] {
+        for (std::size_t i = next++; i < todo.size() && !fatal_flag_.load(); i = next++) run_one(todo[i]);
+      });
+    for (auto& t : pool) t.join();
+    if (opt_.progress && opt_.progress_tty && total_ > 0) *opt_.progress << "\n";
+    if (fatal_flag_) throw std::runtime_error(fatal_);
+    rep.ran = done_;
+    rep.reached = reached_;
+    rep.failed = done_ - reached_;
+    rep.wall_time_s = seconds_since(t0);
+    return rep;
+  }
+
+ private:
+  void prepare_folder() {
+    std::error_code ec;
+    fs::create_directories(out_ / "episodes", ec);
+    if (ec) throw InputError("<cli>", "--out", "'" + out_.string() + "': cannot create the folder: " + ec.message());
+    // A probe file tells an unwritable folder apart before any episode runs.
+    const fs::path probe = out_ / (".probe-" + std::to_string(::getpid()));
+    {
+      std::ofstream f(probe);
+      f << "x";
+      if (!f) throw InputError("<cli>", "--out", "'" + out_.string() + "': the folder is not writable");
+    }
+    fs::remove(probe, ec);
+    const fs::path run_json = out_ / "run.json";
+    if (fs::exists(run_json)) {
+      const auto j = read_json_file(run_json);
+      const std::string h = j.value("experiment_hash", std::string());
+      if (h != hash_)
+        throw InputError("<cli>", "--out", "'" + out_.string() + "' holds a run of another experiment (hash " + h +
+                                               ", this one " + hash_ + "): use another folder");
+      previous_runs_ = j.value("runs", nlohmann::ordered_json::array());
+      previous_shards_ = j.value("shards", nlohmann::ordered_json::array());
+    }
+    bool any_finished = false;
+    for (const auto& d : fs::directory_iterator(out_ / "episodes")) {
+      const std::string name = d.path().filename().string();
+      if (name.rfind(".tmp-", 0) == 0) {
+        // Left by an interrupted run: never a finished episode.
+        fs::remove_all(d.path(), ec);
+      } else if (fs::exists(d.path() / "summary.json")) {
+        any_finished = true;
+      }
+    }
+    if (any_finished && !opt_.resume)
+      throw InputError("<cli>", "--out", "'" + out_.string() +
+                                             "' already holds finished episodes: pass --resume to continue, or use "
+                                             "another folder");
+  }
+
+  void write_run_json(std::size_t shard_total) {
+    nlohmann::ordered_json j;
+    j["experiment_name"] = e_.name;
+    j["experiment_file"] = e_.file;
+    j["experiment_hash"] = hash_;
+    j["episodes_total"] = expand_experiment(e_).size();
+    nlohmann::ordered_json shards = previous_shards_;
+    const nlohmann::ordered_json me = {{"index", opt_.shard.index}, {"count", opt_.shard.count}, {"episodes", shard_total}};
+    if (std::find(shards.begin(), shards.end(), me) == shards.end()) shards.push_back(me);
+    j["shards"] = shards;
+    nlohmann::ordered_json runs = previous_runs_;
+    nlohmann::ordered_json prov = run_provenance(opt_.command_line);
+    prov["jobs"] = opt_.jobs;
+    prov["resume"] = opt_.resume;
+    prov["shard"] = std::to_string(opt_.shard.index) + "/" + std::to_string(opt_.shard.count);
+    runs.push_back(prov);
+    j["runs"] = runs;
+    j["experiment"] = e_.resolved();
+    write_text_atomic((out_ / "run.json").string(), j.dump(2) + "\n");
+  }
+
+  void build_maps() {
+    for (const auto& ew : e_.worlds) {
+      maps_.push_back(std::make_unique<TerrainMap>(ew.world.mapped_heights()));
+      write_world_maps(out_ / "maps", ew, *maps_.back());
+    }
+  }
+
+  std::shared_ptr<SharedPlan> plan_entry(const std::string& key) {
+    std::lock_guard<std::mutex> lk(plans_m_);
+    auto& p = plans_[key];
+    if (!p) p = std::make_shared<SharedPlan>();
+    return p;
+  }
+
+  // Plans the global path of `s` (once per key) and returns the shared entry.
+  std::shared_ptr<SharedPlan> global_plan(const EpisodeSpec& s, const RobotSpec& robot) {
+    auto entry = plan_entry(global_plan_key(e_, s));
+    std::lock_guard<std::mutex> lk(entry->m);
+    if (entry->done) return entry;
+    const ExperimentGlobal& g = e_.globals[s.global];
+    const Task& task = e_.worlds[s.world].world.task(s.task);
+    const auto t0 = Clock::now();
+    try {
+      auto source = make_global_path_source(g.source, robot, s.global_seed, g.set);
+      entry->result = source->plan(*maps_[s.world], s.start, task.goal_x, task.goal_y);
+      if (entry->result.status == PlanStatus::kOk)
+        entry->path = std::make_shared<const GlobalPath>(entry->result.path);
+    } catch (const std::exception& ex) {
+      entry->error = ex.what();
+    }
+    entry->wall_ms = seconds_since(t0) * 1e3;
+    entry->done = true;
+    return entry;
+  }
+
+  void run_one(const EpisodeSpec& s) {
+    std::string status;
+    bool success = false;
+    try {
+      status = run_and_write(s, &success);
+    } catch (const std::exception& ex) {
+      // Only writing can fail here; stop the sweep, finished episodes stay valid.
+      std::lock_guard<std::mutex> lk(progress_m_);
+      if (!fatal_flag_) fatal_ = "episode " + s.id + ": " + ex.what();
+      fatal_flag_ = true;
+      return;
+    }
+    report(s, status, success);
+  }
+
+  std::string run_and_write(const EpisodeSpec& s, bool* success) {
+    const ExperimentWorld& ew = e_.worlds[s.world];
+    const ExperimentGlobal& g = e_.globals[s.global];
+    const ExperimentPlanner& pl = e_.planners[s.planner];
+    const Task& t = ew.world.task(s.task);
+
+    EpisodeTask task;
+    task.name = t.name;
+    task.start = s.start;
+    task.goal_x = t.goal_x;
+    task.goal_y = t.goal_y;
+    task.goal_yaw = t.goal_yaw;
+
+    EpisodeConfig cfg = e_.episode;
+    cfg.sim.seed = s.seed;
+
+    EpisodeProvenance p;
+    p.world_name = ew.world.name;
+    p.world_file = ew.file;
+    p.robot_file = ew.world.robot_file;
+    p.planner = pl.name;
+    p.global = g.name;
+    p.seed = s.seed;
+    p.git_revision = git_revision_cached();
+
+    nlohmann::ordered_json global_json;
+    global_json["source"] = g.source;
+    global_json["seed"] = s.global_seed;
+    double global_ms = 0.0;
+
+    EpisodeResult r;
+    std::optional<std::string> own_status;  // a status of the runner's, not of the episode
+    std::string detail;
+    LocalPlannerInstance planner;
+    try {
+      planner = make_local_planner(pl.planner, ew.robot, pl.set);
+      p.planner_config = planner.config;
+    } catch (const std::exception& ex) {
+      own_status = kEpisodeError;
+      detail = std::string("planner construction: ") + ex.what();
+    }
+    if (!own_status) {
+      try {
+        ew.world.check_position(s.start.x, s.start.y, 0.0, "start");
+      } catch (const InputError& ex) {
+        own_status = kInvalidStart;
+        detail = std::string("jittered start: ") + ex.what();
+      }
+    }
+    std::shared_ptr<const GlobalPath> path;
+    if (!own_status && g.source != "none") {
+      auto plan = global_plan(s, ew.robot);
+      global_ms = plan->wall_ms;
+      if (!plan->error.empty()) {
+        own_status = kGlobalPlanFailed;
+        detail = "global source threw: " + plan->error;
+        global_json["status"] = "exception";
+      } else {
+        global_json["status"] = to_string(plan->result.status);
+        global_json["message"] = plan->result.message;
+        if (plan->path) {
+          path = plan->path;
+          global_json["poses"] = path->poses.size();
+          global_json["length_m"] = path->length();
+        } else {
+          own_status = kGlobalPlanFailed;
+          detail = "global plan: " + to_string(plan->result.status) + ": " + plan->result.message;
+        }
+      }
+    } else if (g.source == "none") {
+      global_json["status"] = "target_only";
+    }
+    if (!own_status) {
+      // WIRE: task.global_path = path;
+      try {
+        r = run_episode(ew.world, ew.robot, task, *planner.planner, cfg);
+      } catch (const std::exception& ex) {
+        own_status = kEpisodeError;
+        detail = ex.what();
+      }
+    }
+
+    nlohmann::ordered_json summary = episode_summary(r, task, cfg, ew.robot, p);
+    if (own_status) {
+      summary["status"] = *own_status;
+      summary["success"] = false;
+      summary["detail"] = detail;
+      for (auto& [k, v] : summary["metrics"].items()) v = nullptr;
+    }
+    summary["episode_id"] = s.id;
+    summary["experiment"] = e_.name;
+    summary["experiment_hash"] = hash_;
+    summary["repetition"] = s.repetition;
+    summary["local_planner"] = pl.planner;
+    summary["global_plan"] = global_json;
+    summary["timing"]["global_plan_ms"] = global_ms;
+    *success = !own_status && r.success();
+
+    const fs::path final_dir = out_ / "episodes" / s.id;
+    const fs::path tmp = out_ / "episodes" / (".tmp-" + s.id + "-" + std::to_string(::getpid()));
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    if (own_status) {
+      fs::create_directories(tmp);
+      write_text_atomic((tmp / "summary.json").string(), summary.dump(2) + "\n");
+    } else {
+      write_episode_output(tmp.string(), r, summary);
+    }
+    if (path) {
+      std::string csv = "k,x,y,yaw\n";
+      char buf[96];
+      for (std::size_t k = 0; k < path->poses.size(); ++k) {
+        const Pose2& q = path->poses[k];
+        std::snprintf(buf, sizeof buf, "%zu,%.9g,%.9g,%.9g\n", k, q.x, q.y, q.yaw);
+        csv += buf;
+      }
+      write_text_atomic((tmp / "global_path.csv").string(), csv);
+    }
+    fs::remove_all(final_dir, ec);  // only a folder of another run could be there
+    fs::rename(tmp, final_dir);
+    return own_status ? *own_status : to_string(r.status);
+  }
+
+  std::string git_revision_cached() {
+    std::call_once(git_once_, [this] { git_ = git_revision(); });
+    return git_;
+  }
+
+  void report(const EpisodeSpec& s, const std::string& status, bool success) {
+    std::lock_guard<std::mutex> lk(progress_m_);
+    ++done_;
+    if (success) ++reached_;
+    if (!opt_.progress) return;
+    const double el = seconds_since(start_);
+    const double eta = done_ > 0 ? el / done_ * (total_ - done_) : 0.0;
+    std::ostringstream line;
+    line << "[" << done_ << "/" << total_ << "] " << (done_ - reached_) << " failed, elapsed " << format_duration(el)
+         << ", ETA " << format_duration(eta);
+    if (opt_.progress_tty) {
+      *opt_.progress << "\r\033[K" << line.str() << "  " << s.id << ": " << status;
+    } else {
+      *opt_.progress << line.str() << "  " << s.id << ": " << status << "\n";
+    }
+    opt_.progress->flush();
+  }
+
+  const Experiment& e_;
+  const RunOptions& opt_;
+  fs::path out_;
+  std::string hash_;
+  nlohmann::ordered_json previous_runs_ = nlohmann::ordered_json::array();
+  nlohmann::ordered_json previous_shards_ = nlohmann::ordered_json::array();
+  std::vector<std::unique_ptr<TerrainMap>> maps_;
+  std::mutex plans_m_;
+  std::map<std::string, std::shared_ptr<SharedPlan>> plans_;
+  std::mutex progress_m_;
+  std::size_t done_ = 0, reached_ = 0, total_ = 0;
+  Clock::time_point start_;
+  std::atomic<bool> fatal_flag_{false};
+  std::string fatal_;
+  std::once_flag git_once_;
+  std::string git_;
+};
+
+}  // namespace
+
+RunReport run_experiment(const Experiment& e, const RunOptions& opt) { return Runner(e, opt).run(); }
+
+std::vector<std::string> finished_episodes(const std::string& dir) {
+  std::vector<std::string> out;
+  const fs::path eps = fs::path(dir) / "episodes";
+  if (!fs::is_directory(eps)) return out;
+  for (const auto& d : fs::directory_iterator(eps)) {
+    const std::string name = d.path().filename().string();
+    if (name.rfind(".tmp-", 0) != 0 && fs::exists(d.path() / "summary.json")) out.push_back(name);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+MergeReport merge_runs(const std::vector<std::string>& dirs, const std::string& out_dir,
+                       const std::string& command_line) {
+  if (dirs.empty()) throw InputError("<cli>", "DIR", "give at least one run folder to merge");
+  std::vector<nlohmann::ordered_json> runs;
+  for (const auto& d : dirs) {
+    const fs::path rj = fs::path(d) / "run.json";
+    if (!fs::exists(rj)) throw InputError("<cli>", "DIR", "'" + d + "' has no run.json: not a capbench run folder");
+    runs.push_back(read_json_file(rj));
+  }
+  const std::string hash = runs.front().value("experiment_hash", std::string());
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    const std::string h = runs[k].value("experiment_hash", std::string());
+    if (h != hash)
+      throw InputError("<cli>", "DIR", "'" + dirs[k] + "' is a run of another experiment (hash " + h + ", '" +
+                                           dirs.front() + "' has " + hash + "): refusing to merge");
+  }
+  const fs::path out(out_dir);
+  std::error_code ec;
+  fs::create_directories(out / "episodes", ec);
+  if (ec) throw InputError("<cli>", "--out", "'" + out_dir + "': cannot create the folder: " + ec.message());
+  nlohmann::ordered_json merged = runs.front();
+  nlohmann::ordered_json all_runs = nlohmann::ordered_json::array(), shards = nlohmann::ordered_json::array();
+  if (fs::exists(out / "run.json")) {
+    const auto existing = read_json_file(out / "run.json");
+    if (existing.value("experiment_hash", std::string()) != hash)
+      throw InputError("<cli>", "--out", "'" + out_dir + "' holds a run of another experiment: refusing to merge");
+    for (const auto& r : existing.value("runs", nlohmann::ordered_json::array())) all_runs.push_back(r);
+    for (const auto& s : existing.value("shards", nlohmann::ordered_json::array())) shards.push_back(s);
+  }
+  for (const auto& r : runs) {
+    for (const auto& x : r.value("runs", nlohmann::ordered_json::array()))
+      if (std::find(all_runs.begin(), all_runs.end(), x) == all_runs.end()) all_runs.push_back(x);
+    for (const auto& s : r.value("shards", nlohmann::ordered_json::array()))
+      if (std::find(shards.begin(), shards.end(), s) == shards.end()) shards.push_back(s);
+  }
+  MergeReport rep;
+  rep.expected = merged.value("episodes_total", std::size_t{0});
+  for (const auto& d : dirs) {
+    if (fs::equivalent(fs::path(d), out, ec)) continue;
+    for (const std::string& id : finished_episodes(d)) {
+      const fs::path dst = out / "episodes" / id;
+      if (fs::exists(dst / "summary.json")) {
+        ++rep.already_present;
+        continue;
+      }
+      const fs::path tmp = out / "episodes" / (".tmp-" + id + "-" + std::to_string(::getpid()));
+      fs::remove_all(tmp, ec);
+      fs::copy(fs::path(d) / "episodes" / id, tmp, fs::copy_options::recursive);
+      fs::remove_all(dst, ec);
+      fs::rename(tmp, dst);
+      ++rep.copied;
+    }
+    // The maps of the worlds, for the figures.
+    if (fs::is_directory(fs::path(d) / "maps") && !fs::exists(out / "maps"))
+      fs::copy(fs::path(d) / "maps", out / "maps", fs::copy_options::recursive);
+  }
+  nlohmann::ordered_json m;
+  m["experiment_name"] = merged["experiment_name"];
+  m["experiment_file"] = merged["experiment_file"];
+  m["experiment_hash"] = hash;
+  m["episodes_total"] = rep.expected;
+  m["shards"] = shards;
+  nlohmann::ordered_json prov = run_provenance(command_line);
+  prov["merged_from"] = dirs;
+  all_runs.push_back(prov);
+  m["runs"] = all_runs;
+  m["experiment"] = merged["experiment"];
+  write_text_atomic((out / "run.json").string(), m.dump(2) + "\n");
+  return rep;
+}
+
+}  // namespace capbench

@@ -1,0 +1,469 @@
+#include "capbench/experiments/table.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "capbench/experiments/experiment.hpp"
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/rng.hpp"
+
+namespace capbench {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::optional<double> opt_number(const nlohmann::json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return std::nullopt;
+  return j[key].get<double>();
+}
+
+std::string fmt(double v, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+template <class T>
+void push_unique(std::vector<T>& v, const T& x) {
+  if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
+}
+
+}  // namespace
+
+std::vector<EpisodeRow> load_episode_rows(const std::string& dir) {
+  const fs::path eps = fs::path(dir) / "episodes";
+  if (!fs::is_directory(eps)) throw InputError("<cli>", "DIR", "'" + dir + "' has no episodes/ folder");
+  std::vector<EpisodeRow> rows;
+  std::vector<fs::path> files;
+  for (const auto& d : fs::directory_iterator(eps)) {
+    const std::string name = d.path().filename().string();
+    if (name.rfind(".tmp-", 0) == 0) continue;
+    if (fs::exists(d.path() / "summary.json")) files.push_back(d.path() / "summary.json");
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(f.string(), "", std::string("not valid JSON: ") + e.what());
+    }
+    EpisodeRow r;
+    try {
+      r.id = j.value("episode_id", f.parent_path().filename().string());
+      r.world = j.at("world").get<std::string>();
+      r.task = j.at("task").get<std::string>();
+      r.global = j.at("global").get<std::string>();
+      r.planner = j.at("planner").get<std::string>();
+      r.local_planner = j.value("local_planner", r.planner);
+      r.global_source = j.contains("global_plan") ? j["global_plan"].value("source", r.global) : r.global;
+      r.status = j.at("status").get<std::string>();
+      r.success = j.at("success").get<bool>();
+      r.repetition = j.value("repetition", 0);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(f.string(), "", std::string("not an episode summary: ") + e.what());
+    }
+    const auto& m = j.contains("metrics") ? j["metrics"] : nlohmann::json();
+    r.upsilon = opt_number(m, "upsilon_rad");
+    r.time_s = opt_number(m, "time_to_goal_s");
+    rows.push_back(std::move(r));
+  }
+  if (rows.empty()) throw InputError("<cli>", "DIR", "'" + dir + "' holds no finished episode");
+  return rows;
+}
+
+SampleStats sample_stats(const std::vector<double>& x, std::uint64_t seed, int resamples) {
+  SampleStats s;
+  s.n = static_cast<int>(x.size());
+  if (x.empty()) return s;
+  double sum = 0.0;
+  for (double v : x) sum += v;
+  s.mean = sum / s.n;
+  if (s.n > 1) {
+    double ss = 0.0;
+    for (double v : x) ss += (v - s.mean) * (v - s.mean);
+    s.std = std::sqrt(ss / (s.n - 1));
+  }
+  if (s.n == 1 || resamples < 1) {
+    s.ci_lo = s.ci_hi = s.mean;
+    return s;
+  }
+  Rng rng(seed);
+  std::vector<double> means(static_cast<std::size_t>(resamples));
+  for (double& m : means) {
+    double acc = 0.0;
+    for (int k = 0; k < s.n; ++k) acc += x[static_cast<std::size_t>(rng.next_u64() % static_cast<std::uint64_t>(s.n))];
+    m = acc / s.n;
+  }
+  std::sort(means.begin(), means.end());
+  // Percentile interval with the nearest-rank rule.
+  const auto rank = [&](double q) {
+    const auto k = static_cast<std::size_t>(std::clamp(std::ceil(q * resamples) - 1.0, 0.0, resamples - 1.0));
+    return means[k];
+  };
+  s.ci_lo = rank(0.025);
+  s.ci_hi = rank(0.975);
+  return s;
+}
+
+const Cell* ResultTable::cell(const std::string& world, const std::string& task, const std::string& global,
+                              const std::string& planner) const {
+  const auto it = cells.find({world, task, global, planner});
+  return it == cells.end() ? nullptr : &it->second;
+}
+
+ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& dir) {
+  ResultTable t;
+  // Column and row order from the experiment, so that tables read like the paper's.
+  if (!dir.empty() && fs::exists(fs::path(dir) / "run.json")) {
+    std::ifstream in(fs::path(dir) / "run.json", std::ios::binary);
+    try {
+      const auto j = nlohmann::json::parse(in);
+      t.experiment = j.value("experiment_name", std::string());
+      const auto& e = j.at("experiment");
+      for (const auto& w : e.at("worlds"))
+        for (const auto& task : w.at("tasks"))
+          push_unique(t.scenes, {w.at("name").get<std::string>(), task.at("name").get<std::string>()});
+      for (const auto& g : e.at("global_sources")) push_unique(t.globals, g.at("name").get<std::string>());
+      for (const auto& p : e.at("planners")) push_unique(t.planners, p.at("name").get<std::string>());
+    } catch (const nlohmann::json::exception& ex) {
+      throw InputError((fs::path(dir) / "run.json").string(), "", std::string("not a capbench run record: ") + ex.what());
+    }
+  }
+  std::map<std::tuple<std::string, std::string, std::string, std::string>, std::pair<std::vector<double>, std::vector<double>>>
+      samples;
+  std::set<std::pair<std::string, std::string>> extra_scenes;
+  std::set<std::string> extra_globals, extra_planners;
+  for (const EpisodeRow& r : rows) {
+    if (std::find(t.scenes.begin(), t.scenes.end(), std::make_pair(r.world, r.task)) == t.scenes.end())
+      extra_scenes.insert({r.world, r.task});
+    if (std::find(t.globals.begin(), t.globals.end(), r.global) == t.globals.end()) extra_globals.insert(r.global);
+    if (std::find(t.planners.begin(), t.planners.end(), r.planner) == t.planners.end()) extra_planners.insert(r.planner);
+    t.global_source[r.global] = r.global_source;
+    t.local_planner[r.planner] = r.local_planner;
+    const auto key = std::make_tuple(r.world, r.task, r.global, r.planner);
+    Cell& c = t.cells[key];
+    c.world = r.world;
+    c.task = r.task;
+    c.global = r.global;
+    c.global_source = r.global_source;
+    c.planner = r.planner;
+    c.local_planner = r.local_planner;
+    ++c.episodes;
+    ++c.statuses[r.status];
+    if (r.success) {
+      ++c.successes;
+      if (r.upsilon) samples[key].first.push_back(*r.upsilon);
+      if (r.time_s) samples[key].second.push_back(*r.time_s);
+    }
+  }
+  for (const auto& s : extra_scenes) t.scenes.push_back(s);
+  for (const auto& g : extra_globals) t.globals.push_back(g);
+  for (const auto& p : extra_planners) t.planners.push_back(p);
+  for (auto& [key, c] : t.cells) {
+    const std::string label = std::get<0>(key) + "/" + std::get<1>(key) + "/" + std::get<2>(key) + "/" + std::get<3>(key);
+    // Rows arrive sorted by id, so each cell's samples are in repetition order.
+    const auto& sm = samples[key];
+    c.upsilon = sample_stats(sm.first, Rng::mix(0x7461626c65ull, fnv1a64(label + "/upsilon")));
+    c.time = sample_stats(sm.second, Rng::mix(0x7461626c65ull, fnv1a64(label + "/time")));
+  }
+  return t;
+}
+
+ResultTable load_table(const std::string& dir) { return build_table(load_episode_rows(dir), dir); }
+
+TableFormat parse_table_format(const std::string& s) {
+  if (s == "md" || s == "markdown") return TableFormat::kMarkdown;
+  if (s == "latex" || s == "tex") return TableFormat::kLatex;
+  if (s == "csv") return TableFormat::kCsv;
+  throw InputError("<cli>", "--format", "'" + s + "': expected md, latex or csv");
+}
+
+std::string planner_label(const std::string& name, const std::string& factory_name) {
+  if (name != factory_name) return name;
+  if (name == "cap") return "CAP (Ours)";
+  if (name == "teb") return "Teb-Planner";
+  if (name == "uneven") return "Uneven-Planner";
+  if (name == "putn") return "PUTN";
+  return name;
+}
+
+std::string global_label(const std::string& name, const std::string& source) {
+  if (name != source) return name;
+  if (name == "hybrid_astar") return "Hybrid A*";
+  if (name == "pf_rrt") return "PF-RRT";
+  if (name == "none") return "Target-Only";
+  return name;
+}
+
+std::optional<std::optional<std::pair<double, double>>> paper_value(const std::string& lp, const std::string& gs) {
+  using P = std::optional<std::pair<double, double>>;
+  // Table I of the paper (hilliness, mean of 5 runs).
+  static const std::map<std::pair<std::string, std::string>, P> table = {
+      {{"cap", "hybrid_astar"}, std::make_pair(0.746, 17.36)},   {{"cap", "pf_rrt"}, std::make_pair(0.647, 18.69)},
+      {{"cap", "none"}, std::make_pair(0.850, 19.54)},           {{"teb", "hybrid_astar"}, std::make_pair(0.990, 15.94)},
+      {{"teb", "pf_rrt"}, std::make_pair(1.046, 16.91)},         {{"teb", "none"}, std::nullopt},
+      {{"uneven", "hybrid_astar"}, std::make_pair(0.909, 17.92)}, {{"uneven", "pf_rrt"}, std::make_pair(1.062, 17.10)},
+      {{"uneven", "none"}, std::nullopt},                        {{"putn", "hybrid_astar"}, std::make_pair(0.880, 19.53)},
+      {{"putn", "pf_rrt"}, std::make_pair(1.005, 27.38)},        {{"putn", "none"}, std::nullopt},
+  };
+  const auto it = table.find({lp, gs});
+  if (it == table.end()) return std::nullopt;
+  return it->second;
+}
+
+namespace {
+
+struct Writer {
+  TableFormat f;
+  std::ostringstream out;
+  bool first = true;
+
+  void begin_row() { first = true; if (f == TableFormat::kMarkdown) out << "|"; }
+  void cellv(const std::string& s) {
+    if (f == TableFormat::kMarkdown) out << " " << s << " |";
+    else if (f == TableFormat::kLatex) out << (first ? "" : " & ") << s;
+    else out << (first ? "" : ",") << csv_escape(s);
+    first = false;
+  }
+  void end_row() {
+    if (f == TableFormat::kLatex) out << " \\\\";
+    out << "\n";
+  }
+  static std::string csv_escape(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  }
+  std::string bold(const std::string& s) const {
+    if (f == TableFormat::kMarkdown) return "**" + s + "**";
+    if (f == TableFormat::kLatex) return "\\textbf{" + s + "}";
+    return s;
+  }
+};
+
+std::string latex_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '_' || c == '&' || c == '%' || c == '#') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+// Best (lowest) mean over the cells of one column group that have successes.
+std::optional<double> best_of(const ResultTable& t, const std::string& w, const std::string& task, const std::string& g,
+                              bool upsilon) {
+  std::optional<double> best;
+  for (const auto& p : t.planners) {
+    const Cell* c = t.cell(w, task, g, p);
+    if (!c || c->successes == 0) continue;
+    const SampleStats& s = upsilon ? c->upsilon : c->time;
+    if (s.n == 0) continue;
+    if (!best || s.mean < *best) best = s.mean;
+  }
+  return best;
+}
+
+void table1_text(Writer& wr, const ResultTable& t, const std::string& w, const std::string& task, bool paper) {
+  const bool md = wr.f == TableFormat::kMarkdown, tex = wr.f == TableFormat::kLatex;
+  if (md) wr.out << "### Table I: " << w << " / " << task << " (Upsilon [rad], T [s]: means over successful repetitions"
+                 << (paper ? "; paper's value in parentheses" : "") << ")\n\n";
+  if (tex) {
+    wr.out << "% Table I: " << w << " / " << task << "\n\\begin{tabular}{c|";
+    for (std::size_t k = 0; k < t.globals.size(); ++k) wr.out << (k ? "||" : "") << "cc";
+    wr.out << "}\n\\hline\n\\multirow{2}{*}{Method}";
+    for (std::size_t k = 0; k < t.globals.size(); ++k)
+      wr.out << " & \\multicolumn{2}{c" << (k + 1 < t.globals.size() ? "||" : "") << "}{\\textbf{"
+             << latex_escape(global_label(t.globals[k], t.global_source.count(t.globals[k]) ? t.global_source.at(t.globals[k]) : t.globals[k]))
+             << "}}";
+    wr.out << " \\\\ \\cline{2-" << 1 + 2 * t.globals.size() << "}\n";
+    for (std::size_t k = 0; k < t.globals.size(); ++k) wr.out << " & $\\Upsilon$ [rad] & $\\mathcal{T}$ [s]";
+    wr.out << " \\\\ \\hline\n";
+  } else {
+    wr.begin_row();
+    wr.cellv("Method");
+    for (const auto& g : t.globals) {
+      const std::string gl = global_label(g, t.global_source.count(g) ? t.global_source.at(g) : g);
+      wr.cellv(gl + " Upsilon [rad]");
+      wr.cellv(gl + " T [s]");
+      if (paper && wr.f == TableFormat::kCsv) {
+        wr.cellv(gl + " paper Upsilon [rad]");
+        wr.cellv(gl + " paper T [s]");
+      }
+    }
+    wr.end_row();
+    if (md) {
+      wr.out << "|---|";
+      for (std::size_t k = 0; k < t.globals.size(); ++k) wr.out << "---|---|";
+      wr.out << "\n";
+    }
+  }
+  for (const auto& p : t.planners) {
+    const std::string lp = t.local_planner.count(p) ? t.local_planner.at(p) : p;
+    wr.begin_row();
+    wr.cellv(tex ? "\\textbf{" + latex_escape(planner_label(p, lp)) + "}" : planner_label(p, lp));
+    for (const auto& g : t.globals) {
+      const std::string gs = t.global_source.count(g) ? t.global_source.at(g) : g;
+      const Cell* c = t.cell(w, task, g, p);
+      std::string u, tm;
+      if (!c) {
+        u = tm = "-";
+      } else if (c->successes == 0) {
+        u = tm = "Fail";
+      } else {
+        u = c->upsilon.n ? fmt(c->upsilon.mean, 3) : "-";
+        tm = c->time.n ? fmt(c->time.mean, 2) : "-";
+        const auto bu = best_of(t, w, task, g, true), bt = best_of(t, w, task, g, false);
+        if (c->upsilon.n && bu && c->upsilon.mean == *bu) u = wr.bold(u);
+        if (c->time.n && bt && c->time.mean == *bt) tm = wr.bold(tm);
+      }
+      std::string pu, pt;
+      if (paper) {
+        const auto pv = paper_value(lp, gs);
+        if (pv && *pv) {
+          pu = fmt((*pv)->first, 3);
+          pt = fmt((*pv)->second, 2);
+        } else if (pv) {
+          pu = pt = "Fail";
+        } else {
+          pu = pt = "-";
+        }
+      }
+      if (tex && u == "Fail" && (!paper || pu == "Fail")) {
+        wr.cellv("\\multicolumn{2}{c}{Fail}");
+        continue;
+      }
+      if (paper && wr.f != TableFormat::kCsv) {
+        u += " (" + pu + ")";
+        tm += " (" + pt + ")";
+      }
+      wr.cellv(u);
+      wr.cellv(tm);
+      if (paper && wr.f == TableFormat::kCsv) {
+        wr.cellv(pu);
+        wr.cellv(pt);
+      }
+    }
+    wr.end_row();
+  }
+  if (tex) wr.out << "\\hline\n\\end{tabular}\n";
+  wr.out << "\n";
+}
+
+std::string stats_text(const SampleStats& s, int digits) {
+  if (s.n == 0) return "-";
+  return fmt(s.mean, digits) + " +- " + fmt(s.std, digits) + " [" + fmt(s.ci_lo, digits) + ", " + fmt(s.ci_hi, digits) + "]";
+}
+
+void stats_table(Writer& wr, const ResultTable& t, const std::string& w, const std::string& task) {
+  const bool md = wr.f == TableFormat::kMarkdown, tex = wr.f == TableFormat::kLatex;
+  if (md) wr.out << "### Statistics: " << w << " / " << task
+                 << " (over successful repetitions: mean +- std [95 % bootstrap interval of the mean])\n\n";
+  if (tex) wr.out << "% Statistics: " << w << " / " << task << "\n\\begin{tabular}{llcll}\n\\hline\n";
+  wr.begin_row();
+  for (const char* h : {"Method", "Global", "Success", "Upsilon [rad]", "T [s]", "Statuses"}) wr.cellv(h);
+  wr.end_row();
+  if (md) wr.out << "|---|---|---|---|---|---|\n";
+  if (tex) wr.out << "\\hline\n";
+  for (const auto& p : t.planners)
+    for (const auto& g : t.globals) {
+      const Cell* c = t.cell(w, task, g, p);
+      if (!c) continue;
+      const std::string lp = t.local_planner.count(p) ? t.local_planner.at(p) : p;
+      std::string st;
+      for (const auto& [k, n] : c->statuses) st += (st.empty() ? "" : " ") + k + ":" + std::to_string(n);
+      wr.begin_row();
+      wr.cellv(tex ? latex_escape(planner_label(p, lp)) : planner_label(p, lp));
+      wr.cellv(global_label(g, c->global_source));
+      wr.cellv(std::to_string(c->successes) + "/" + std::to_string(c->episodes) + " (" +
+               fmt(100.0 * c->success_rate(), 0) + (tex ? "\\%" : "%") + ")");
+      std::string u = stats_text(c->upsilon, 3), tm = stats_text(c->time, 2);
+      if (tex) {
+        for (std::string* s : {&u, &tm}) {
+          const auto pos = s->find("+-");
+          if (pos != std::string::npos) s->replace(pos, 2, "$\\pm$");
+        }
+      }
+      wr.cellv(u);
+      wr.cellv(tm);
+      wr.cellv(tex ? latex_escape(st) : st);
+      wr.end_row();
+    }
+  if (tex) wr.out << "\\hline\n\\end{tabular}\n";
+  wr.out << "\n";
+}
+
+void csv_cells(Writer& wr, const ResultTable& t, bool paper) {
+  wr.begin_row();
+  for (const char* h : {"world", "task", "global", "global_source", "planner", "local_planner", "episodes", "successes",
+                        "success_rate", "upsilon_mean_rad", "upsilon_std_rad", "upsilon_ci_lo_rad", "upsilon_ci_hi_rad",
+                        "time_mean_s", "time_std_s", "time_ci_lo_s", "time_ci_hi_s"})
+    wr.cellv(h);
+  if (paper) {
+    wr.cellv("paper_upsilon_rad");
+    wr.cellv("paper_time_s");
+  }
+  wr.end_row();
+  for (const auto& [w, task] : t.scenes)
+    for (const auto& p : t.planners)
+      for (const auto& g : t.globals) {
+        const Cell* c = t.cell(w, task, g, p);
+        if (!c) continue;
+        wr.begin_row();
+        for (const std::string& s : {c->world, c->task, c->global, c->global_source, c->planner, c->local_planner})
+          wr.cellv(s);
+        wr.cellv(std::to_string(c->episodes));
+        wr.cellv(std::to_string(c->successes));
+        wr.cellv(fmt(c->success_rate(), 3));
+        for (const SampleStats* s : {&c->upsilon, &c->time}) {
+          const int d = s == &c->upsilon ? 4 : 3;
+          if (s->n == 0) {
+            for (int k = 0; k < 4; ++k) wr.cellv("");
+          } else {
+            wr.cellv(fmt(s->mean, d));
+            wr.cellv(fmt(s->std, d));
+            wr.cellv(fmt(s->ci_lo, d));
+            wr.cellv(fmt(s->ci_hi, d));
+          }
+        }
+        if (paper) {
+          const auto pv = paper_value(c->local_planner, c->global_source);
+          if (pv && *pv) {
+            wr.cellv(fmt((*pv)->first, 3));
+            wr.cellv(fmt((*pv)->second, 2));
+          } else {
+            wr.cellv(pv ? "Fail" : "");
+            wr.cellv(pv ? "Fail" : "");
+          }
+        }
+        wr.end_row();
+      }
+}
+
+}  // namespace
+
+std::string format_table(const ResultTable& t, TableFormat f, bool paper) {
+  Writer wr{f, {}, true};
+  if (f == TableFormat::kCsv) {
+    // One machine-readable table: a row per cell with every statistic.
+    csv_cells(wr, t, paper);
+    return wr.out.str();
+  }
+  for (const auto& [w, task] : t.scenes) {
+    table1_text(wr, t, w, task, paper);
+    stats_table(wr, t, w, task);
+  }
+  return wr.out.str();
+}
+
+}  // namespace capbench
