@@ -1,3 +1,3 @@
 capbench_library(worlds
   PUBLIC_DEPS Eigen3::Eigen ${CAPBENCH_YAML_TARGET}
-  PRIVATE_DEPS PNG::PNG)
+  PRIVATE_DEPS PNG::PNG assimp::assimp)

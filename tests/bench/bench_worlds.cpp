@@ -1,5 +1,8 @@
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
+#include "capbench/worlds/importers.hpp"
 #include "capbench/worlds/terrain_map.hpp"
 #include "capbench/worlds/world.hpp"
 
@@ -32,5 +35,36 @@ void BM_HeightNormalQuery(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_HeightNormalQuery);
+
+// Imports of the real forest scene at 0.1 m (skipped where ../shared/data is absent).
+const std::string kForest = CAPBENCH_SOURCE_DIR "/../shared/data/uneven-planner-forest/";
+
+void import_forest(benchmark::State& state, const std::string& file) {
+  if (!std::filesystem::exists(kForest + file)) {
+    state.SkipWithError(("shared data not found: " + kForest + file).c_str());
+    return;
+  }
+  capbench::ImportOptions o;
+  o.resolution = 0.1;
+  capbench::ImportReport rep;
+  for (auto _ : state) benchmark::DoNotOptimize(capbench::import_terrain(kForest + file, o, &rep));
+  state.counters["holes_filled"] = static_cast<double>(rep.holes_filled);
+  state.counters["source_points"] = static_cast<double>(rep.source_points);
+}
+
+void BM_ImportForestMesh(benchmark::State& state) { import_forest(state, "forest_terrain.dae"); }
+BENCHMARK(BM_ImportForestMesh)->Unit(benchmark::kMillisecond);
+
+void BM_ImportForestPcd(benchmark::State& state) { import_forest(state, "forest.pcd"); }
+BENCHMARK(BM_ImportForestPcd)->Unit(benchmark::kMillisecond);
+
+void BM_ImportForestSdf(benchmark::State& state) {
+  if (!std::filesystem::exists(kForest + "map_forest.world")) {
+    state.SkipWithError("shared data not found");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(capbench::import_sdf_obstacles(kForest + "map_forest.world"));
+}
+BENCHMARK(BM_ImportForestSdf)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
 // Importers of real terrain files into heightfields, and writers of our own.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,19 @@ struct ImportOptions {
   std::optional<std::array<double, 2>> size;
   std::optional<std::array<double, 2>> z_range;
   std::optional<std::array<double, 2>> origin;  // [m] overrides the grid origin
+  // Meshes: the file's up axis ("X_UP", "Y_UP", "Z_UP"); empty: what a COLLADA file
+  // declares, Z_UP for OBJ and STL. Output is always Z-up, right-handed.
+  std::string up_axis;
+  // PCD: a scene's cloud holds vegetation above the ground and stray points below it.
+  // The ground of a cell is the median z of the lowest band ground_band [m] thick that
+  // holds at least ground_min_points of its points; sparser lower points are noise.
+  double ground_band = 0.15;
+  int ground_min_points = 3;
+  // PCD: a cell that most cells within ground_filter_radius [m] see rising faster than
+  // ground_max_slope_deg (plus 0.05 m) holds canopy but no ground and becomes a hole.
+  // ground_filter_radius 0: off.
+  double ground_max_slope_deg = 45.0;
+  double ground_filter_radius = 0.5;
 };
 
 struct ImportReport {
@@ -26,6 +40,8 @@ struct ImportReport {
   std::size_t source_points = 0;  // pixels, vertices or points read
   std::size_t holes_filled = 0;   // output samples that had no data and were filled
   std::string up_axis;       // meshes: the up axis the file declared ("Y_UP", ...)
+  double source_resolution = 0.0;  // [m] the source's own spacing (0 for scattered data)
+  std::size_t non_ground_cells = 0;  // PCD: cells dropped by the ground filter (among holes_filled)
 };
 
 // Throws InputError(path, field, rule) for a missing, truncated or corrupt file.

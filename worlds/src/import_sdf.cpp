@@ -1,0 +1,397 @@
+// Gazebo SDF worlds to obstacles. A small XML reader of our own (SDF needs elements,
+// attributes, text, comments and the five standard entities; nothing else).
+//
+// Poses: a saved world carries both the <model><pose> it was built with and a <state>
+// block with where the models were when it was saved; Gazebo loads the state on top, so
+// the state's pose wins where it names the model.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "capbench/worlds/error.hpp"
+#include "import_internal.hpp"
+
+namespace fs = std::filesystem;
+
+namespace capbench {
+
+namespace {
+
+struct XmlNode {
+  std::string name;
+  std::map<std::string, std::string> attrs;
+  std::string text;
+  int line = 0;
+  std::vector<std::unique_ptr<XmlNode>> children;
+
+  const XmlNode* child(const std::string& n) const {
+    for (const auto& c : children)
+      if (c->name == n) return c.get();
+    return nullptr;
+  }
+  std::vector<const XmlNode*> all(const std::string& n) const {
+    std::vector<const XmlNode*> out;
+    for (const auto& c : children)
+      if (c->name == n) out.push_back(c.get());
+    return out;
+  }
+  std::string attr(const std::string& n) const {
+    auto it = attrs.find(n);
+    return it == attrs.end() ? std::string() : it->second;
+  }
+};
+
+class XmlParser {
+ public:
+  XmlParser(const std::string& text, const std::string& file) : s_(text), file_(file) {}
+
+  std::unique_ptr<XmlNode> parse() {
+    skip_misc();
+    if (at_end()) fail("the file has no XML element");
+    auto root = element();
+    skip_misc();
+    if (!at_end()) fail("content after the root element");
+    return root;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& why) const { throw InputError(file_, "xml", why, line_); }
+  bool at_end() const { return p_ >= s_.size(); }
+  bool starts(const char* t) const { return s_.compare(p_, std::strlen(t), t) == 0; }
+  void advance(std::size_t n) {
+    for (std::size_t k = 0; k < n && p_ < s_.size(); ++k) line_ += s_[p_++] == '\n';
+  }
+  void skip_ws() {
+    while (!at_end() && std::isspace(static_cast<unsigned char>(s_[p_]))) advance(1);
+  }
+  void skip_until(const char* end, const char* what) {
+    const std::size_t e = s_.find(end, p_);
+    if (e == std::string::npos) fail(std::string("unterminated ") + what);
+    advance(e + std::strlen(end) - p_);
+  }
+  // Declarations, processing instructions, comments and DOCTYPE between elements.
+  void skip_misc() {
+    for (;;) {
+      skip_ws();
+      if (starts("<?")) skip_until("?>", "processing instruction");
+      else if (starts("<!--")) skip_until("-->", "comment");
+      else if (starts("<!DOCTYPE")) skip_until(">", "DOCTYPE");
+      else return;
+    }
+  }
+  std::string name() {
+    const std::size_t b = p_;
+    while (!at_end() && (std::isalnum(static_cast<unsigned char>(s_[p_])) || s_[p_] == '_' || s_[p_] == '-' ||
+                         s_[p_] == ':' || s_[p_] == '.'))
+      advance(1);
+    if (p_ == b) fail("expected a name");
+    return s_.substr(b, p_ - b);
+  }
+  std::string decode(const std::string& raw) const {
+    std::string out;
+    for (std::size_t k = 0; k < raw.size(); ++k) {
+      if (raw[k] != '&') {
+        out += raw[k];
+        continue;
+      }
+      const std::size_t e = raw.find(';', k);
+      if (e == std::string::npos) fail("unterminated entity");
+      const std::string ent = raw.substr(k + 1, e - k - 1);
+      if (ent == "lt") out += '<';
+      else if (ent == "gt") out += '>';
+      else if (ent == "amp") out += '&';
+      else if (ent == "quot") out += '"';
+      else if (ent == "apos") out += '\'';
+      else if (ent.size() > 1 && ent[0] == '#') {
+        long code = 0;
+        const bool hex = ent[1] == 'x';
+        try {
+          code = std::stol(ent.substr(hex ? 2 : 1), nullptr, hex ? 16 : 10);
+        } catch (const std::exception&) {
+          fail("bad character reference &" + ent + ";");
+        }
+        if (code < 0x80) out += static_cast<char>(code);
+        else out += '?';  // only ASCII matters for SDF numbers and names
+      } else {
+        fail("unknown entity &" + ent + ";");
+      }
+      k = e;
+    }
+    return out;
+  }
+  std::unique_ptr<XmlNode> element() {
+    if (!starts("<")) fail("expected '<'");
+    auto node = std::make_unique<XmlNode>();
+    node->line = line_;
+    advance(1);
+    node->name = name();
+    for (;;) {
+      skip_ws();
+      if (at_end()) fail("unterminated tag <" + node->name + ">");
+      if (starts("/>")) {
+        advance(2);
+        return node;
+      }
+      if (starts(">")) {
+        advance(1);
+        break;
+      }
+      const std::string key = name();
+      skip_ws();
+      if (!starts("=")) fail("attribute '" + key + "' has no value");
+      advance(1);
+      skip_ws();
+      if (at_end() || (s_[p_] != '"' && s_[p_] != '\'')) fail("attribute '" + key + "' is not quoted");
+      const char q = s_[p_];
+      advance(1);
+      const std::size_t e = s_.find(q, p_);
+      if (e == std::string::npos) fail("unterminated attribute '" + key + "'");
+      node->attrs[key] = decode(s_.substr(p_, e - p_));
+      advance(e + 1 - p_);
+    }
+    for (;;) {
+      if (at_end()) fail("element <" + node->name + "> is not closed");
+      if (starts("</")) {
+        advance(2);
+        const std::string n = name();
+        if (n != node->name) fail("</" + n + "> closes <" + node->name + ">");
+        skip_ws();
+        if (!starts(">")) fail("expected '>'");
+        advance(1);
+        return node;
+      }
+      if (starts("<!--")) skip_until("-->", "comment");
+      else if (starts("<![CDATA[")) {
+        advance(9);
+        const std::size_t e = s_.find("]]>", p_);
+        if (e == std::string::npos) fail("unterminated CDATA");
+        node->text += s_.substr(p_, e - p_);
+        advance(e + 3 - p_);
+      } else if (starts("<?")) skip_until("?>", "processing instruction");
+      else if (starts("<")) node->children.push_back(element());
+      else {
+        const std::size_t e = s_.find('<', p_);
+        const std::size_t stop = e == std::string::npos ? s_.size() : e;
+        node->text += decode(s_.substr(p_, stop - p_));
+        advance(stop - p_);
+      }
+    }
+  }
+
+  const std::string& s_;
+  const std::string& file_;
+  std::size_t p_ = 0;
+  int line_ = 1;
+};
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+// SDF pose "x y z roll pitch yaw" [m, rad]; rotation Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Isometry3d read_pose(const XmlNode* pose, const std::string& file, const std::string& field) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  if (!pose) return t;
+  const auto tok = detail::split_ws(pose->text);
+  double v[6] = {0, 0, 0, 0, 0, 0};
+  bool ok = tok.size() == 6 || tok.size() == 3;
+  for (std::size_t k = 0; ok && k < tok.size(); ++k) ok = detail::parse_double(tok[k], v[k]) && std::isfinite(v[k]);
+  if (!ok) {
+    std::string txt = pose->text;
+    std::replace(txt.begin(), txt.end(), '\n', ' ');
+    throw InputError(file, field, "'" + txt + "': expected 6 finite numbers (x y z roll pitch yaw)", pose->line);
+  }
+  t.translate(Eigen::Vector3d(v[0], v[1], v[2]));
+  t.rotate(Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()));
+  return t;
+}
+
+// A mesh URI (model://pkg/model/meshes/x.dae, file://..., or a relative path) found next
+// to the SDF: the full relative path under its folder first, then the bare file name.
+std::string find_mesh(const std::string& uri, const fs::path& dir) {
+  std::string rel = uri;
+  for (const char* scheme : {"model://", "file://", "package://"})
+    if (rel.rfind(scheme, 0) == 0) rel = rel.substr(std::strlen(scheme));
+  std::error_code ec;
+  const fs::path p(rel);
+  if (p.is_absolute() && fs::is_regular_file(p, ec)) return p.string();
+  fs::path q = p.relative_path();
+  while (!q.empty()) {  // model://a/b/c.dae may sit as dir/a/b/c.dae, dir/b/c.dae or dir/c.dae
+    if (fs::is_regular_file(dir / q, ec)) return (dir / q).string();
+    auto it = q.begin();
+    if (++it == q.end()) break;
+    fs::path rest;
+    for (; it != q.end(); ++it) rest /= *it;
+    q = rest;
+  }
+  return "";
+}
+
+bool is_ground(const XmlNode& model, const std::string& name) {
+  const std::string n = lower(name);
+  if (n.find("ground") != std::string::npos || n.find("terrain") != std::string::npos) return true;
+  // Heightmaps and planes are ground whatever the model is called.
+  std::vector<const XmlNode*> stack{&model};
+  while (!stack.empty()) {
+    const XmlNode* x = stack.back();
+    stack.pop_back();
+    if (x->name == "heightmap" || x->name == "plane") return true;
+    for (const auto& c : x->children) stack.push_back(c.get());
+  }
+  return false;
+}
+
+// The first <geometry><mesh> of a link, preferring collision geometry (what a robot hits).
+const XmlNode* first_mesh(const XmlNode* link, Eigen::Isometry3d& local, const std::string& file,
+                          const std::string& field) {
+  for (const char* kind : {"collision", "visual"})
+    for (const XmlNode* c : link->all(kind)) {
+      const XmlNode* g = c->child("geometry");
+      const XmlNode* m = g ? g->child("mesh") : nullptr;
+      if (m && m->child("uri")) {
+        local = read_pose(c->child("pose"), file, field + "." + kind + ".pose");
+        return m;
+      }
+    }
+  return nullptr;
+}
+
+}  // namespace
+
+std::vector<Tree> import_sdf_obstacles(const std::string& sdf_path, double default_radius, const Heightfield* ground) {
+  if (!(default_radius > 0.0) || !std::isfinite(default_radius))
+    throw InputError(sdf_path, "default_radius", "must be > 0");
+  const std::string text = detail::read_whole_file(sdf_path, "sdf");
+  if (text.empty()) throw InputError(sdf_path, "sdf", "empty file: no SDF world");
+  const auto root = XmlParser(text, sdf_path).parse();
+  if (root->name != "sdf") throw InputError(sdf_path, "sdf", "the root element is <" + root->name + ">, not <sdf>", root->line);
+  const XmlNode* world = root->child("world");
+  if (!world) throw InputError(sdf_path, "sdf.world", "missing: no <world> element");
+  const fs::path dir = fs::absolute(fs::path(sdf_path)).parent_path();
+
+  // Saved state: model name -> its world pose and the world poses of its links.
+  struct Saved {
+    const XmlNode* pose = nullptr;
+    std::map<std::string, const XmlNode*> links;
+  };
+  std::map<std::string, Saved> state;
+  if (const XmlNode* st = world->child("state"))
+    for (const XmlNode* m : st->all("model")) {
+      Saved& s = state[m->attr("name")];
+      s.pose = m->child("pose");
+      for (const XmlNode* l : m->all("link")) s.links[l->attr("name")] = l->child("pose");
+    }
+
+  std::vector<Tree> trees;
+  std::map<std::string, detail::MeshData> mesh_cache;
+  auto add = [&](const XmlNode& model, const std::string& name, const std::string& field) {
+    if (is_ground(model, name)) return;
+    auto st = state.find(name);
+    const bool saved = st != state.end() && st->second.pose;
+    const Eigen::Isometry3d model_pose = saved ? read_pose(st->second.pose, sdf_path, "state.model[" + name + "].pose")
+                                               : read_pose(model.child("pose"), sdf_path, field + ".pose");
+    Tree t;
+    Eigen::Isometry3d mesh_pose = model_pose;
+    const XmlNode* mesh = nullptr;
+    if (const XmlNode* link = model.child("link")) {
+      const std::string lname = link->attr("name");
+      Eigen::Isometry3d link_pose = model_pose * read_pose(link->child("pose"), sdf_path, field + ".link.pose");
+      if (saved) {
+        auto l = st->second.links.find(lname);
+        if (l != st->second.links.end() && l->second)
+          link_pose = read_pose(l->second, sdf_path, "state.model[" + name + "].link[" + lname + "].pose");
+      }
+      Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+      mesh = first_mesh(link, local, sdf_path, field + ".link");
+      mesh_pose = link_pose * local;
+    }
+    t.x = mesh_pose.translation().x();
+    t.y = mesh_pose.translation().y();
+    t.radius = default_radius;
+    const std::string found = mesh ? find_mesh(detail::split_ws(mesh->child("uri")->text).empty()
+                                                   ? std::string()
+                                                   : std::string(detail::split_ws(mesh->child("uri")->text)[0]),
+                                               dir)
+                                   : std::string();
+    if (!found.empty()) {
+      Eigen::Vector3d scale(1, 1, 1);
+      if (const XmlNode* sc = mesh->child("scale")) {
+        const auto tok = detail::split_ws(sc->text);
+        bool ok = tok.size() == 3;
+        for (int k = 0; ok && k < 3; ++k) ok = detail::parse_double(tok[k], scale[k]) && scale[k] > 0;
+        if (!ok) throw InputError(sdf_path, field + ".mesh.scale", "expected 3 numbers > 0", sc->line);
+      }
+      auto it = mesh_cache.find(found);
+      if (it == mesh_cache.end()) it = mesh_cache.emplace(found, detail::load_mesh(found, "", "mesh")).first;
+      std::vector<Eigen::Vector3d> v;
+      v.reserve(it->second.vertices.size());
+      for (const auto& p : it->second.vertices) v.push_back(mesh_pose * p.cwiseProduct(scale));
+      double zlo = v[0].z(), zhi = v[0].z();
+      for (const auto& p : v) zlo = std::min(zlo, p.z()), zhi = std::max(zhi, p.z());
+      // The trunk is the narrowest horizontal section in the lowest 1.5 m of the mesh
+      // (0.25 m slices): lower down a root flare widens it, higher up the crown does.
+      // Within a slice the axis is the vertex centroid and the radius the median
+      // distance from it, so a stray twig or root tip does not count.
+      constexpr double kSlice = 0.25, kSearch = 1.5;
+      double r = -1.0;
+      Eigen::Vector2d c(t.x, t.y);
+      for (double lo = zlo; lo < zlo + kSearch - 1e-9; lo += kSlice) {
+        Eigen::Vector2d cs(0, 0);
+        int n = 0;
+        for (const auto& p : v)
+          if (p.z() >= lo && p.z() < lo + kSlice) cs += p.head<2>(), ++n;
+        if (n < 6) continue;  // too few vertices to be a trunk section
+        cs /= n;
+        std::vector<double> dist;
+        for (const auto& p : v)
+          if (p.z() >= lo && p.z() < lo + kSlice) dist.push_back((p.head<2>() - cs).norm());
+        std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2), dist.end());
+        const double rs = dist[dist.size() / 2];
+        if (rs > 1e-3 && (r < 0 || rs < r)) r = rs, c = cs;
+      }
+      t.x = c.x();
+      t.y = c.y();
+      if (r > 0) t.radius = r;
+      const double base = ground && ground->contains(t.x, t.y) ? ground->height(t.x, t.y) : zlo;
+      t.height = std::max(zhi - base, 0.1);
+      t.mesh = found;
+    }
+    trees.push_back(t);
+  };
+  int k = 0;
+  for (const XmlNode* m : world->all("model")) {
+    const std::string name = m->attr("name");
+    add(*m, name, "world.model[" + (name.empty() ? std::to_string(k) : name) + "]");
+    ++k;
+  }
+  // <include> pulls a model from a model path we do not have: keep its pose, default size.
+  for (const XmlNode* inc : world->all("include")) {
+    const XmlNode* n = inc->child("name");
+    const XmlNode* u = inc->child("uri");
+    std::string name = n ? std::string(detail::split_ws(n->text).empty() ? "" : detail::split_ws(n->text)[0]) : "";
+    if (name.empty() && u) name = fs::path(u->text).filename().string();
+    XmlNode stub;
+    stub.name = "model";
+    if (u && is_ground(stub, fs::path(u->text).filename().string())) continue;
+    auto st = state.find(name);
+    const Eigen::Isometry3d pose = st != state.end() && st->second.pose
+                                       ? read_pose(st->second.pose, sdf_path, "state.model[" + name + "].pose")
+                                       : read_pose(inc->child("pose"), sdf_path, "world.include[" + name + "].pose");
+    if (is_ground(stub, name)) continue;
+    Tree t;
+    t.x = pose.translation().x();
+    t.y = pose.translation().y();
+    t.radius = default_radius;
+    trees.push_back(t);
+  }
+  return trees;
+}
+
+}  // namespace capbench
