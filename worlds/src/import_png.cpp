@@ -1,7 +1,6 @@
 // Greyscale PNG heightmaps in Gazebo's convention: the image spans size [m] in x and y
 // centred on the origin, each pixel is a sample with the outer ones on the edges (spacing
-// size/(pixels-1)), grey
-// 0..max maps linearly to z_range [m], and image row 0 is the +y edge.
+// size/(pixels-1)), grey 0..max maps linearly to z_range [m], and image row 0 is the +y edge.
 #include <cmath>
 #include <sstream>
 
