@@ -1,0 +1,103 @@
+#pragma once
+// The TEB baseline (Roesmann et al., "Integrated online trajectory planning and
+// optimization in distinctive topologies", RAS 2017) in 2D: the shared timed elastic
+// band core (teb_core.hpp) with NO terrain term, i.e. CAP without its capsizing hook.
+// Everything TEB-specific is configuration: TEB's own default weights and band
+// settings, and the CAP authors' Scout settings as the preset "scout".
+//
+// Also home of the small helpers the three local baselines share (goal clamping to the
+// local map, problem checks, KEY=VALUE fields).
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "capbench/planners/teb_core.hpp"
+#include "capbench/planners/types.hpp"
+
+namespace capbench {
+
+namespace baseline_util {
+
+using Field = std::variant<double*, int*>;
+using Fields = std::vector<std::pair<std::string, Field>>;
+
+// The TebConfig fields under the key names CAP uses ("dt_ref", "v_max", ...).
+Fields teb_fields(TebConfig& t);
+// Parses `value` into the field named `key`; throws InputError("<cli>", prefix + "." +
+// key, rule) for an unknown key or a value that is not a number of the field's type.
+// Returns false when `key` is not in `fields` and `allow_unknown` is true.
+bool set_field(const Fields& fields, const std::string& prefix, const std::string& key, const std::string& value,
+               bool allow_unknown = false);
+// A field's current value, for the resolved config a run records.
+struct FieldValue {
+  std::string key;
+  double value = 0.0;
+  bool integer = false;  // an int field: print without a fraction so that it reads back
+};
+std::vector<FieldValue> field_values(const Fields& fields);
+
+// Why a problem cannot be planned (no map, non-finite state, robot off the map, goal
+// not finite); nullopt when it can.
+std::optional<PlanResult> check_problem(const PlanningProblem& pb);
+
+// A local planner sees only its map: a goal beyond it becomes the point where the line
+// robot -> goal leaves the map, `margin` [m] inside the edge (CAP does the same).
+struct LocalGoal {
+  Pose2 goal;
+  bool clamped = false;
+};
+LocalGoal clamp_goal_to_map(const TerrainMap& map, const Pose2& robot, double goal_x, double goal_y,
+                            std::optional<double> goal_yaw, double margin);
+
+}  // namespace baseline_util
+
+struct TebPlannerConfig {
+  // TEB's defaults (teb_local_planner's teb_config): dt_ref 0.3, hysteresis 0.1,
+  // 4 outer x 5 LM iterations, epsilon 0.05, weights velocity 2, omega 1, accelerations
+  // 1, time 1, kinematics_nh 1000, forward drive 1, obstacle 50 (doubled per outer
+  // round), via point 1, via points every 0.5 m. Limits are the robot limits CAP runs
+  // under (v_max 0.8 m/s, a_max 0.5 m/s^2), for a fair comparison. Set explicitly:
+  // the shared core's own defaults are CAP's (which weighs velocity and acceleration
+  // 10), and at TEB's weights the optimum may overshoot v_max and a_max by 5-10 %, as
+  // TEB's own soft constraints do.
+  static TebConfig teb_defaults();
+  TebConfig teb = teb_defaults();
+  double goal_margin = 0.3;  // [m] goals outside the local map are clamped this far inside
+
+  // "default" (above) or "scout": the CAP authors' TEB settings for the Scout
+  // (max_vel_x 0.6, max_vel_theta 0.2, acc_lim 0.25 linear and angular, footprint
+  // 0.93 x 0.70 with min_obstacle_dist 0.3, weight_optimaltime 80, weight_obstacle
+  // 100, via points every 0.5 m). The core models the robot as a point, so the
+  // footprint's clearance becomes a centre distance: 0.3 m + the inscribed radius
+  // 0.35 m = 0.65 m. Throws InputError("<cli>", "teb.preset", ...) for another name.
+  static TebPlannerConfig preset(const std::string& name);
+  static std::vector<std::string> preset_names() { return {"default", "scout"}; }
+
+  // KEY=VALUE without "teb."; throws InputError("<cli>", "teb.KEY", rule).
+  void set(const std::string& key, const std::string& value);
+  // Throws InputError("<config>", "teb.<field>", rule).
+  void validate() const;
+  std::vector<baseline_util::FieldValue> values() const;
+};
+
+class TebPlanner final : public LocalPlanner {
+ public:
+  explicit TebPlanner(const TebPlannerConfig& config = {});
+
+  std::string name() const override { return "teb"; }
+  PlanResult plan(const PlanningProblem& problem) override;
+  void reset() override { core_.reset(); }
+
+  const TebPlannerConfig& config() const { return cfg_; }
+  const TebCore& core() const { return core_; }
+  const Pose2& local_goal() const { return local_goal_; }
+
+ private:
+  TebPlannerConfig cfg_;
+  TebCore core_;
+  Pose2 local_goal_;
+};
+
+}  // namespace capbench

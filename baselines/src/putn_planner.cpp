@@ -1,0 +1,381 @@
+#include "capbench/baselines/putn_planner.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "capbench/baselines/global_sources.hpp"
+#include "capbench/baselines/teb_planner.hpp"
+#include "capbench/baselines/traversability.hpp"
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+namespace {
+
+baseline_util::Fields putn_fields(PutnConfig& c) {
+  PutnNmpcConfig& m = c.nmpc;
+  return {{"gpr_length_scale", &c.gpr.length_scale},
+          {"gpr_sigma_f", &c.gpr.sigma_f},
+          {"gpr_sigma_n", &c.gpr.sigma_n},
+          {"nmpc_horizon", &m.horizon},
+          {"nmpc_dt", &m.dt},
+          {"q_x", &m.q_x},
+          {"q_y", &m.q_y},
+          {"q_yaw", &m.q_yaw},
+          {"r_v", &m.r_v},
+          {"r_omega", &m.r_omega},
+          {"v_max", &m.v_max},
+          {"omega_max", &m.omega_max},
+          {"a_max", &m.a_max},
+          {"alpha_max", &m.alpha_max},
+          {"rate_weight", &m.rate_weight},
+          {"nmpc_max_iterations", &m.max_iterations},
+          {"tree_replan_every", &c.tree_replan_every},
+          {"gpr_spacing_m", &c.gpr_spacing_m},
+          {"gpr_max_points", &c.gpr_max_points},
+          {"smooth_iterations", &c.smooth_iterations},
+          {"tau_gain", &c.tau_gain},
+          {"v_ref_min", &c.v_ref_min},
+          {"goal_margin", &c.goal_margin}};
+}
+
+// Slope [rad] of the ground along heading yaw at (x, y); 0 off the map.
+double slope_along(const TerrainMap& map, double x, double y, double yaw) {
+  if (!map.contains(x, y)) return 0.0;
+  const Eigen::Vector2d g = map.gradient(x, y);
+  return std::atan(g.x() * std::cos(yaw) + g.y() * std::sin(yaw));
+}
+
+// The NMPC's residuals over the stacked inputs u = (v_0, omega_0, ..., v_{N-1},
+// omega_{N-1}), by single shooting through the terrain-projected unicycle.
+struct NmpcCost {
+  const TerrainMap* map;
+  PutnNmpcConfig c;
+  Pose2 start;
+  std::vector<Pose2> ref;  // r_1..r_N
+  int num_residuals() const { return 3 * c.horizon + 2 * c.horizon + 2 * (c.horizon - 1); }
+
+  bool operator()(double const* const* params, double* r) const {
+    const double* u = params[0];
+    const int n = c.horizon;
+    const double T = c.dt;
+    const double sqx = std::sqrt(c.q_x), sqy = std::sqrt(c.q_y), sqw = std::sqrt(c.q_yaw);
+    double x = start.x, y = start.y, yaw = start.yaw;
+    int j = 0;
+    for (int k = 0; k < n; ++k) {
+      const double v = u[2 * k], w = u[2 * k + 1];
+      const double cphi = std::cos(slope_along(*map, x, y, yaw));
+      x += T * v * cphi * std::cos(yaw);
+      y += T * v * cphi * std::sin(yaw);
+      yaw += T * w;
+      r[j++] = sqx * (x - ref[static_cast<std::size_t>(k)].x);
+      r[j++] = sqy * (y - ref[static_cast<std::size_t>(k)].y);
+      r[j++] = sqw * wrap_angle(yaw - ref[static_cast<std::size_t>(k)].yaw);
+    }
+    const double srv = std::sqrt(c.r_v), srw = std::sqrt(c.r_omega);
+    for (int k = 0; k < n; ++k) {
+      r[j++] = srv * u[2 * k];
+      r[j++] = srw * u[2 * k + 1];
+    }
+    const double sr = std::sqrt(c.rate_weight);
+    for (int k = 1; k < n; ++k) {
+      const double dv = std::abs(u[2 * k] - u[2 * k - 2]) / T, dw = std::abs(u[2 * k + 1] - u[2 * k - 1]) / T;
+      r[j++] = sr * std::max(0.0, dv - c.a_max);
+      r[j++] = sr * std::max(0.0, dw - c.alpha_max);
+    }
+    return true;
+  }
+};
+
+std::vector<Pose2> simulate(const TerrainMap& map, const PutnNmpcConfig& c, const Pose2& start,
+                            const std::vector<double>& u) {
+  std::vector<Pose2> out{start};
+  double x = start.x, y = start.y, yaw = start.yaw;
+  for (int k = 0; k < c.horizon; ++k) {
+    const double v = u[static_cast<std::size_t>(2 * k)], w = u[static_cast<std::size_t>(2 * k + 1)];
+    const double cphi = std::cos(slope_along(map, x, y, yaw));
+    x += c.dt * v * cphi * std::cos(yaw);
+    y += c.dt * v * cphi * std::sin(yaw);
+    yaw += c.dt * w;
+    out.push_back({x, y, wrap_angle(yaw)});
+  }
+  return out;
+}
+
+}  // namespace
+
+PutnConfig::PutnConfig() { tree.iterations = 1500; }
+
+void PutnConfig::set(const std::string& key, const std::string& value) {
+  PutnConfig copy = *this;
+  if (key.rfind("tree.", 0) == 0) {
+    try {
+      copy.tree.set(key.substr(5), value);
+    } catch (const InputError& e) {
+      throw InputError("<cli>", "putn." + key, e.rule());
+    }
+  } else if (key == "seed") {
+    std::size_t pos = 0;
+    try {
+      copy.seed = std::stoull(value, &pos);
+    } catch (const std::exception&) {
+      pos = 0;
+    }
+    if (pos == 0 || pos != value.size()) throw InputError("<cli>", "putn.seed", "'" + value + "' is not an unsigned integer");
+  } else {
+    baseline_util::set_field(putn_fields(copy), "putn", key, value);
+  }
+  try {
+    copy.validate();
+  } catch (const InputError& e) {
+    throw InputError("<cli>", e.field(), e.rule());
+  }
+  *this = copy;
+}
+
+void PutnConfig::validate() const {
+  gpr.validate("putn");
+  const auto fail = [](const char* f, double v, const char* rule) {
+    std::ostringstream s;
+    s << v << ": " << rule;
+    throw InputError("<config>", std::string("putn.") + f, s.str());
+  };
+  const auto pos = [&](const char* f, double v) {
+    if (!(std::isfinite(v) && v > 0.0)) fail(f, v, "must be > 0");
+  };
+  const auto nonneg = [&](const char* f, double v) {
+    if (!(std::isfinite(v) && v >= 0.0)) fail(f, v, "must be >= 0");
+  };
+  const PutnNmpcConfig& m = nmpc;
+  if (m.horizon < 2) fail("nmpc_horizon", m.horizon, "must be >= 2");
+  pos("nmpc_dt", m.dt);
+  nonneg("q_x", m.q_x);
+  nonneg("q_y", m.q_y);
+  nonneg("q_yaw", m.q_yaw);
+  nonneg("r_v", m.r_v);
+  nonneg("r_omega", m.r_omega);
+  pos("v_max", m.v_max);
+  pos("omega_max", m.omega_max);
+  pos("a_max", m.a_max);
+  pos("alpha_max", m.alpha_max);
+  nonneg("rate_weight", m.rate_weight);
+  if (m.max_iterations < 1) fail("nmpc_max_iterations", m.max_iterations, "must be >= 1");
+  if (tree_replan_every < 1) fail("tree_replan_every", tree_replan_every, "must be >= 1");
+  pos("gpr_spacing_m", gpr_spacing_m);
+  if (gpr_max_points < 1) fail("gpr_max_points", gpr_max_points, "must be >= 1");
+  if (smooth_iterations < 0) fail("smooth_iterations", smooth_iterations, "must be >= 0");
+  nonneg("tau_gain", tau_gain);
+  pos("v_ref_min", v_ref_min);
+  if (v_ref_min > m.v_max) fail("v_ref_min", v_ref_min, "must be <= v_max");
+  nonneg("goal_margin", goal_margin);
+  try {
+    tree.validate();
+  } catch (const InputError& e) {
+    throw InputError(e.file(), "putn.tree." + e.field().substr(e.field().find('.') + 1), e.rule());
+  }
+}
+
+std::vector<baseline_util::FieldValue> PutnConfig::values() const {
+  PutnConfig copy = *this;
+  auto v = baseline_util::field_values(putn_fields(copy));
+  v.push_back({"seed", static_cast<double>(seed), true});
+  return v;
+}
+
+PutnPlanner::PutnPlanner(const RobotSpec& robot, const PutnConfig& config)
+    : robot_(robot), cfg_((config.validate(), config)), rrt_(std::make_unique<PfRrtStar>(robot, config.tree, config.seed)) {}
+
+PutnPlanner::~PutnPlanner() = default;
+
+void PutnPlanner::reset() {
+  tree_path_.clear();
+  calls_ = tree_plans_ = 0;
+  smooth_.clear();
+  ref_.clear();
+  tau_.clear();
+  u_.clear();
+  last_t_ = 0.0;
+}
+
+PlanResult PutnPlanner::plan(const PlanningProblem& pb) {
+  if (auto bad = baseline_util::check_problem(pb)) return *bad;
+  PlanResult res;
+  const TerrainMap& map = *pb.map;
+  const Pose2& robot = pb.state.pose;
+  const GridGeometry& g = map.geometry();
+  const double m = std::min({cfg_.goal_margin, 0.5 * g.size_x() - 1e-6, 0.5 * g.size_y() - 1e-6});
+  const auto inside = [&](const Pose2& p) {
+    return p.x >= g.origin_x + m && p.x <= g.x_max() - m && p.y >= g.origin_y + m && p.y <= g.y_max() - m;
+  };
+
+  // 1. The path to follow, from the sample nearest the robot to where it leaves the map.
+  std::vector<Pose2> path;
+  if (pb.global_path && pb.global_path->poses.size() >= 2) {
+    path = pb.global_path->poses;
+  } else {
+    if (tree_path_.empty() || calls_ % cfg_.tree_replan_every == 0) {
+      const auto lg = baseline_util::clamp_goal_to_map(map, robot, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin);
+      const GlobalPlanResult tr = rrt_->plan(map, robot, lg.goal.x, lg.goal.y);
+      ++tree_plans_;
+      res.iterations = static_cast<int>(rrt_->last_stats().iterations);
+      if (tr.status == PlanStatus::kOk && tr.path.poses.size() >= 2) {
+        tree_path_ = tr.path.poses;
+      } else if (tree_path_.empty()) {
+        res.status = tr.status == PlanStatus::kOk ? PlanStatus::kNoSolution : tr.status;
+        res.message = "PF-RRT*: " + tr.message;
+        ++calls_;
+        return res;
+      }
+    }
+    path = tree_path_;
+  }
+  ++calls_;
+  std::size_t i0 = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const double d = std::hypot(path[i].x - robot.x, path[i].y - robot.y);
+    if (d < best) best = d, i0 = i;
+  }
+  std::vector<Pose2> local{path[i0]};
+  for (std::size_t i = i0 + 1; i < path.size() && inside(path[i]); ++i) local.push_back(path[i]);
+  if (local.size() < 2) local = {robot, {pb.goal_x, pb.goal_y, 0.0}};
+
+  // 2. GPR over the path's traversability.
+  const GlobalPath nodes = resample_path(local, cfg_.gpr_spacing_m);
+  std::vector<Eigen::Vector3d> train;
+  for (const auto& p : nodes.poses) {
+    if (static_cast<int>(train.size()) >= cfg_.gpr_max_points) break;
+    if (!map.contains(p.x, p.y)) continue;
+    train.emplace_back(p.x, p.y, putn_traversability(map, p.x, p.y, cfg_.tree.traversability).tau);
+  }
+  Gpr gp(cfg_.gpr);
+  if (!train.empty()) {
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(train.size()), 2);
+    Eigen::VectorXd Y(static_cast<Eigen::Index>(train.size()));
+    for (std::size_t i = 0; i < train.size(); ++i) {
+      X.row(static_cast<Eigen::Index>(i)) << train[i].x(), train[i].y();
+      Y(static_cast<Eigen::Index>(i)) = train[i].z();
+    }
+    gp.fit(X, Y);
+  }
+
+  // 3. The smoothed path and tau along it.
+  smooth_ = resample_path(local, 0.1).poses;
+  for (int it = 0; it < cfg_.smooth_iterations && smooth_.size() > 2; ++it) {
+    std::vector<Pose2> next = smooth_;
+    for (std::size_t i = 1; i + 1 < smooth_.size(); ++i) {
+      next[i].x = 0.25 * smooth_[i - 1].x + 0.5 * smooth_[i].x + 0.25 * smooth_[i + 1].x;
+      next[i].y = 0.25 * smooth_[i - 1].y + 0.5 * smooth_[i].y + 0.25 * smooth_[i + 1].y;
+    }
+    smooth_ = std::move(next);
+  }
+  const std::size_t ns = smooth_.size();
+  std::vector<double> s(ns, 0.0);
+  for (std::size_t i = 0; i < ns; ++i) {
+    if (i > 0) s[i] = s[i - 1] + std::hypot(smooth_[i].x - smooth_[i - 1].x, smooth_[i].y - smooth_[i - 1].y);
+    const std::size_t a = i > 0 ? i - 1 : i, b = i + 1 < ns ? i + 1 : i;
+    smooth_[i].yaw = std::atan2(smooth_[b].y - smooth_[a].y, smooth_[b].x - smooth_[a].x);
+  }
+  tau_.assign(ns, 0.0);
+  for (std::size_t i = 0; i < ns; ++i)
+    if (gp.fitted()) tau_[i] = std::clamp(gp.mean(Eigen::Vector2d(smooth_[i].x, smooth_[i].y)), 0.0, 1.0);
+
+  // 4. The reference: from the robot's projection, at v_ref projected on the plane.
+  const PutnNmpcConfig& c = cfg_.nmpc;
+  std::size_t j0 = 0;
+  best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < ns; ++i) {
+    const double d = std::hypot(smooth_[i].x - robot.x, smooth_[i].y - robot.y);
+    if (d < best) best = d, j0 = i;
+  }
+  const auto at_s = [&](double sq, double* tau) {
+    const std::size_t k = static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), sq) - s.begin());
+    if (k == 0) {
+      *tau = tau_.front();
+      return smooth_.front();
+    }
+    if (k >= ns) {
+      *tau = tau_.back();
+      return smooth_.back();
+    }
+    const double f = (sq - s[k - 1]) / std::max(1e-12, s[k] - s[k - 1]);
+    *tau = tau_[k - 1] + f * (tau_[k] - tau_[k - 1]);
+    return Pose2{smooth_[k - 1].x + f * (smooth_[k].x - smooth_[k - 1].x),
+                 smooth_[k - 1].y + f * (smooth_[k].y - smooth_[k - 1].y), smooth_[k].yaw};
+  };
+  ref_.clear();
+  double sq = s[j0];
+  for (int k = 0; k < c.horizon; ++k) {
+    double tau = 0.0;
+    const Pose2 here = at_s(sq, &tau);
+    const double vref = std::max(cfg_.v_ref_min, c.v_max * (1.0 - cfg_.tau_gain * tau));
+    sq = std::min(s.back(), sq + vref * std::cos(slope_along(map, here.x, here.y, here.yaw)) * c.dt);
+    ref_.push_back(at_s(sq, &tau));
+  }
+
+  // 5. The NMPC.
+  const int n = c.horizon;
+  std::vector<double> u(static_cast<std::size_t>(2 * n), 0.0);
+  const int shift = static_cast<int>(std::lround((pb.state.t - last_t_) / c.dt));
+  if (static_cast<int>(u_.size()) == 2 * n && shift >= 0 && shift < n) {
+    for (int k = 0; k < n; ++k) {
+      const int src = std::min(n - 1, k + shift);
+      u[static_cast<std::size_t>(2 * k)] = u_[static_cast<std::size_t>(2 * src)];
+      u[static_cast<std::size_t>(2 * k + 1)] = u_[static_cast<std::size_t>(2 * src + 1)];
+    }
+  } else {
+    for (int k = 0; k < n; ++k) u[static_cast<std::size_t>(2 * k)] = std::clamp(pb.state.v, 0.0, c.v_max);
+  }
+  const double v_lo = std::clamp(pb.state.v - c.a_max * c.dt, 0.0, c.v_max);
+  const double v_hi = std::clamp(pb.state.v + c.a_max * c.dt, 0.0, c.v_max);
+  const double w_lo = std::clamp(pb.state.omega - c.alpha_max * c.dt, -c.omega_max, c.omega_max);
+  const double w_hi = std::clamp(pb.state.omega + c.alpha_max * c.dt, -c.omega_max, c.omega_max);
+  for (int k = 0; k < n; ++k) {
+    auto& v = u[static_cast<std::size_t>(2 * k)];
+    auto& w = u[static_cast<std::size_t>(2 * k + 1)];
+    v = k == 0 ? std::clamp(v, v_lo, std::max(v_lo, v_hi)) : std::clamp(v, 0.0, c.v_max);
+    w = k == 0 ? std::clamp(w, w_lo, std::max(w_lo, w_hi)) : std::clamp(w, -c.omega_max, c.omega_max);
+  }
+
+  auto* cost = new NmpcCost{&map, c, robot, ref_};
+  const int nres = cost->num_residuals();
+  auto* fn = new ceres::DynamicNumericDiffCostFunction<NmpcCost, ceres::CENTRAL>(cost);
+  fn->AddParameterBlock(2 * n);
+  fn->SetNumResiduals(nres);
+  ceres::Problem problem;
+  problem.AddResidualBlock(fn, nullptr, u.data());
+  for (int k = 0; k < n; ++k) {
+    problem.SetParameterLowerBound(u.data(), 2 * k, k == 0 ? v_lo : 0.0);
+    problem.SetParameterUpperBound(u.data(), 2 * k, k == 0 ? std::max(v_lo, v_hi) : c.v_max);
+    problem.SetParameterLowerBound(u.data(), 2 * k + 1, k == 0 ? w_lo : -c.omega_max);
+    problem.SetParameterUpperBound(u.data(), 2 * k + 1, k == 0 ? std::max(w_lo, w_hi) : c.omega_max);
+  }
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_QR;
+  opt.max_num_iterations = c.max_iterations;
+  opt.num_threads = 1;
+  opt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, &problem, &summary);
+  res.iterations += static_cast<int>(summary.iterations.size());
+  bool finite = std::isfinite(summary.final_cost);
+  for (double x : u) finite = finite && std::isfinite(x);
+  if (!finite) {
+    u_.clear();
+    res.status = PlanStatus::kNumericalFailure;
+    res.message = "the NMPC produced non-finite inputs";
+    return res;
+  }
+  u_ = u;
+  last_t_ = pb.state.t;
+  res.trajectory.poses = simulate(map, c, robot, u);
+  res.trajectory.dt.assign(static_cast<std::size_t>(n), c.dt);
+  res.status = PlanStatus::kOk;
+  return res;
+}
+
+}  // namespace capbench

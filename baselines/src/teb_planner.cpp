@@ -1,0 +1,224 @@
+#include "capbench/baselines/teb_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+namespace baseline_util {
+
+Fields teb_fields(TebConfig& t) {
+  return {{"dt_ref", &t.dt_ref},
+          {"dt_hysteresis", &t.dt_hysteresis},
+          {"min_poses", &t.min_poses},
+          {"max_poses", &t.max_poses},
+          {"outer_iterations", &t.outer_iterations},
+          {"inner_iterations", &t.inner_iterations},
+          {"v_max", &t.v_max},
+          {"v_max_backwards", &t.v_max_backwards},
+          {"omega_max", &t.omega_max},
+          {"a_max", &t.a_max},
+          {"alpha_max", &t.alpha_max},
+          {"penalty_epsilon", &t.penalty_epsilon},
+          {"min_obstacle_dist", &t.min_obstacle_dist},
+          {"via_spacing", &t.via_spacing},
+          {"w_time", &t.w_time},
+          {"w_kinematics_nh", &t.w_kinematics_nh},
+          {"w_kinematics_forward", &t.w_kinematics_forward},
+          {"w_velocity", &t.w_velocity},
+          {"w_omega", &t.w_omega},
+          {"w_acceleration", &t.w_acceleration},
+          {"w_alpha", &t.w_alpha},
+          {"w_obstacle", &t.w_obstacle},
+          {"w_obstacle_growth", &t.w_obstacle_growth},
+          {"w_via", &t.w_via},
+          {"goal_jump", &t.goal_jump}};
+}
+
+bool set_field(const Fields& fields, const std::string& prefix, const std::string& key, const std::string& value,
+               bool allow_unknown) {
+  const auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == key; });
+  if (it == fields.end()) {
+    if (allow_unknown) return false;
+    std::string known;
+    for (const auto& f : fields) known += (known.empty() ? "" : ", ") + f.first;
+    throw InputError("<cli>", prefix + "." + key, "unknown key (known: " + known + ")");
+  }
+  std::size_t pos = 0;
+  try {
+    if (auto* d = std::get_if<double*>(&it->second)) {
+      const double v = std::stod(value, &pos);
+      if (!std::isfinite(v)) pos = 0;
+      **d = v;
+    } else {
+      **std::get_if<int*>(&it->second) = std::stoi(value, &pos);
+    }
+  } catch (const std::exception&) {
+    pos = 0;
+  }
+  if (pos == 0 || pos != value.size())
+    throw InputError("<cli>", prefix + "." + key, "'" + value + "' is not a number of the field's type");
+  return true;
+}
+
+std::vector<FieldValue> field_values(const Fields& fields) {
+  std::vector<FieldValue> out;
+  for (const auto& [k, f] : fields) {
+    if (auto* d = std::get_if<double*>(&f)) {
+      out.push_back({k, **d, false});
+    } else {
+      out.push_back({k, static_cast<double>(**std::get_if<int*>(&f)), true});
+    }
+  }
+  return out;
+}
+
+std::optional<PlanResult> check_problem(const PlanningProblem& pb) {
+  PlanResult res;
+  const auto& s = pb.state;
+  if (!pb.map) {
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = "no local map";
+    return res;
+  }
+  if (!std::isfinite(s.pose.x) || !std::isfinite(s.pose.y) || !std::isfinite(s.pose.yaw) || !std::isfinite(s.v) ||
+      !std::isfinite(s.omega)) {
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = "robot state is not finite";
+    return res;
+  }
+  if (!pb.map->contains(s.pose.x, s.pose.y)) {
+    std::ostringstream m;
+    m << "robot (" << s.pose.x << ", " << s.pose.y << ") is outside the local map";
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = m.str();
+    return res;
+  }
+  if (!std::isfinite(pb.goal_x) || !std::isfinite(pb.goal_y) || (pb.goal_yaw && !std::isfinite(*pb.goal_yaw))) {
+    res.status = PlanStatus::kNoSolution;
+    res.message = "goal is not finite";
+    return res;
+  }
+  return std::nullopt;
+}
+
+LocalGoal clamp_goal_to_map(const TerrainMap& map, const Pose2& robot, double goal_x, double goal_y,
+                            std::optional<double> goal_yaw, double margin) {
+  const GridGeometry& g = map.geometry();
+  const double m = std::min({margin, 0.5 * g.size_x() - 1e-6, 0.5 * g.size_y() - 1e-6});
+  const double x0 = g.origin_x + m, x1 = g.x_max() - m, y0 = g.origin_y + m, y1 = g.y_max() - m;
+  LocalGoal out;
+  out.clamped = !(goal_x >= x0 && goal_x <= x1 && goal_y >= y0 && goal_y <= y1);
+  out.goal = {goal_x, goal_y, goal_yaw.value_or(std::atan2(goal_y - robot.y, goal_x - robot.x))};
+  if (out.clamped) {
+    const double dx = goal_x - robot.x, dy = goal_y - robot.y;
+    double t = 1.0;
+    if (dx > 0) t = std::min(t, (x1 - robot.x) / dx);
+    if (dx < 0) t = std::min(t, (x0 - robot.x) / dx);
+    if (dy > 0) t = std::min(t, (y1 - robot.y) / dy);
+    if (dy < 0) t = std::min(t, (y0 - robot.y) / dy);
+    t = std::max(0.0, t);
+    out.goal.x = std::clamp(robot.x + t * dx, x0, x1);
+    out.goal.y = std::clamp(robot.y + t * dy, y0, y1);
+  }
+  return out;
+}
+
+}  // namespace baseline_util
+
+TebConfig TebPlannerConfig::teb_defaults() {
+  TebConfig t;
+  t.dt_ref = 0.3;
+  t.dt_hysteresis = 0.1;
+  t.outer_iterations = 4;
+  t.inner_iterations = 5;
+  t.penalty_epsilon = 0.05;
+  t.w_velocity = 2.0;
+  t.w_omega = 1.0;
+  t.w_acceleration = 1.0;
+  t.w_alpha = 1.0;
+  t.w_time = 1.0;
+  t.w_kinematics_nh = 1000.0;
+  t.w_kinematics_forward = 1.0;
+  t.w_obstacle = 50.0;
+  t.w_obstacle_growth = 2.0;
+  t.w_via = 1.0;
+  t.via_spacing = 0.5;
+  t.min_obstacle_dist = 0.5;
+  t.v_max = 0.8;
+  t.a_max = 0.5;
+  return t;
+}
+
+TebPlannerConfig TebPlannerConfig::preset(const std::string& name) {
+  TebPlannerConfig c;
+  if (name == "default") return c;
+  if (name == "scout") {
+    c.teb.v_max = 0.6;
+    c.teb.omega_max = 0.2;
+    c.teb.a_max = 0.25;
+    c.teb.alpha_max = 0.25;
+    c.teb.min_obstacle_dist = 0.3 + 0.35;
+    c.teb.w_time = 80.0;
+    c.teb.w_obstacle = 100.0;
+    c.teb.via_spacing = 0.5;
+    return c;
+  }
+  throw InputError("<cli>", "teb.preset", "unknown preset '" + name + "' (known: default, scout)");
+}
+
+void TebPlannerConfig::validate() const {
+  teb.validate("teb");
+  if (!(std::isfinite(goal_margin) && goal_margin >= 0.0)) {
+    std::ostringstream s;
+    s << goal_margin << ": must be >= 0";
+    throw InputError("<config>", "teb.goal_margin", s.str());
+  }
+}
+
+void TebPlannerConfig::set(const std::string& key, const std::string& value) {
+  TebPlannerConfig copy = *this;
+  auto f = baseline_util::teb_fields(copy.teb);
+  f.emplace_back("goal_margin", &copy.goal_margin);
+  baseline_util::set_field(f, "teb", key, value);
+  try {
+    copy.validate();
+  } catch (const InputError& e) {
+    throw InputError("<cli>", e.field(), e.rule());
+  }
+  *this = copy;
+}
+
+std::vector<baseline_util::FieldValue> TebPlannerConfig::values() const {
+  TebPlannerConfig copy = *this;
+  auto f = baseline_util::teb_fields(copy.teb);
+  f.emplace_back("goal_margin", &copy.goal_margin);
+  return baseline_util::field_values(f);
+}
+
+TebPlanner::TebPlanner(const TebPlannerConfig& config) : cfg_((config.validate(), config)), core_(config.teb) {}
+
+PlanResult TebPlanner::plan(const PlanningProblem& pb) {
+  if (auto bad = baseline_util::check_problem(pb)) return *bad;
+  PlanResult res;
+  const auto lg = baseline_util::clamp_goal_to_map(*pb.map, pb.state.pose, pb.goal_x, pb.goal_y, pb.goal_yaw,
+                                                   cfg_.goal_margin);
+  local_goal_ = lg.goal;
+  const bool yaw_fixed = pb.goal_yaw.has_value() && !lg.clamped;
+  core_.initialise(pb.state, local_goal_, yaw_fixed);
+  const TebSolveInfo info = core_.optimise(pb, yaw_fixed, nullptr);
+  res.iterations = info.lm_iterations;
+  if (info.numerical_failure) {
+    res.status = PlanStatus::kNumericalFailure;
+    res.message = "the optimisation produced a non-finite band";
+    return res;
+  }
+  res.trajectory = core_.band().to_trajectory();
+  res.status = PlanStatus::kOk;
+  return res;
+}
+
+}  // namespace capbench

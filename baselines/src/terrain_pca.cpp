@@ -1,0 +1,65 @@
+#include "capbench/baselines/terrain_pca.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <sstream>
+
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+void TerrainPcaConfig::validate(const std::string& prefix) const {
+  const auto fail = [&](const char* f, double v, const char* rule) {
+    std::ostringstream s;
+    s << v << ": " << rule;
+    throw InputError("<config>", prefix + "." + f, s.str());
+  };
+  if (!(std::isfinite(length_m) && length_m > 0.0)) fail("pca_length_m", length_m, "must be > 0");
+  if (!(std::isfinite(width_m) && width_m > 0.0)) fail("pca_width_m", width_m, "must be > 0");
+  if (samples_long < 2) fail("pca_samples_long", samples_long, "must be >= 2");
+  if (samples_lat < 2) fail("pca_samples_lat", samples_lat, "must be >= 2");
+}
+
+double TerrainSe3::pitch(double yaw) const {
+  // The heading's slope on the plane: the plane's height change along (cos, sin).
+  const double gx = -normal.x() / normal.z(), gy = -normal.y() / normal.z();
+  return std::atan(gx * std::cos(yaw) + gy * std::sin(yaw));
+}
+
+double TerrainSe3::roll(double yaw) const {
+  // Left side up: the plane rises towards the body's +y = (-sin, cos).
+  const double gx = -normal.x() / normal.z(), gy = -normal.y() / normal.z();
+  return std::atan(-gx * std::sin(yaw) + gy * std::cos(yaw));
+}
+
+TerrainSe3 terrain_pca(const TerrainMap& map, const Pose2& pose, const TerrainPcaConfig& cfg) {
+  TerrainSe3 out;
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const int nl = cfg.samples_long, nw = cfg.samples_lat;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> pts(3, nl * nw);
+  int k = 0;
+  for (int a = 0; a < nl; ++a) {
+    const double u = (static_cast<double>(a) / (nl - 1) - 0.5) * cfg.length_m;
+    for (int b = 0; b < nw; ++b) {
+      const double w = (static_cast<double>(b) / (nw - 1) - 0.5) * cfg.width_m;
+      const double x = pose.x + c * u - s * w, y = pose.y + s * u + c * w;
+      if (!map.contains(x, y)) return out;
+      pts.col(k++) = Eigen::Vector3d(x, y, map.height(x, y));
+    }
+  }
+  const Eigen::Vector3d mean = pts.rowwise().mean();
+  const Eigen::Matrix3Xd d = pts.colwise() - mean;
+  const Eigen::Matrix3d cov = d * d.transpose() / static_cast<double>(k);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d n = es.eigenvectors().col(0);  // eigenvalues ascending
+  if (n.z() < 0.0) n = -n;
+  if (!(n.z() > 1e-9)) return out;  // a vertical "plane": no height at the pose
+  out.normal = n.normalized();
+  out.sigma = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+  // Plane through the mean: n . (p - mean) = 0, solved for z at (x, y).
+  out.z = mean.z() - (out.normal.x() * (pose.x - mean.x()) + out.normal.y() * (pose.y - mean.y())) / out.normal.z();
+  out.ok = true;
+  return out;
+}
+
+}  // namespace capbench

@@ -1,0 +1,298 @@
+#include "capbench/baselines/uneven_planner.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "capbench/baselines/global_sources.hpp"
+#include "capbench/baselines/teb_planner.hpp"
+#include "capbench/planners/teb_terms.hpp"
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+namespace {
+
+baseline_util::Fields uneven_fields(UnevenConfig& c) {
+  auto f = baseline_util::teb_fields(c.teb);
+  f.emplace_back("pca_length_m", &c.pca.length_m);
+  f.emplace_back("pca_width_m", &c.pca.width_m);
+  f.emplace_back("pca_samples_long", &c.pca.samples_long);
+  f.emplace_back("pca_samples_lat", &c.pca.samples_lat);
+  f.emplace_back("cos_xi_min", &c.cos_xi_min);
+  f.emplace_back("sigma_max", &c.sigma_max);
+  f.emplace_back("cos_xi_margin", &c.cos_xi_margin);
+  f.emplace_back("sigma_margin", &c.sigma_margin);
+  f.emplace_back("w_terrain", &c.w_terrain);
+  f.emplace_back("goal_margin", &c.goal_margin);
+  f.emplace_back("subgoal_reach_m", &c.subgoal_reach_m);
+  return f;
+}
+
+// The two terrain hinges of one pose on the continuous PCA map.
+struct TerrainHinge {
+  const TerrainMap* map;
+  TerrainPcaConfig pca;
+  double sw, cos_min, cos_margin, sigma_max, sigma_margin;
+  bool operator()(const double* p, double* r) const {
+    const TerrainSe3 t = terrain_pca(*map, {p[0], p[1], p[2]}, pca);
+    if (!t.ok) {
+      r[0] = r[1] = 0.0;  // off the local map: nothing known there
+      return true;
+    }
+    r[0] = sw * std::max(0.0, cos_min + cos_margin - t.cos_xi());
+    r[1] = sw * std::max(0.0, t.sigma - (sigma_max - sigma_margin));
+    return true;
+  }
+};
+
+class UnevenHook final : public TebTermHook {
+ public:
+  UnevenHook(const TerrainMap& map, const UnevenConfig& c) : map_(map), cfg_(c) {}
+
+  void prepare(const Band& band) override {
+    const std::size_t n = band.size();
+    fv_.assign(n, 1.0);
+    fw_.assign(n, 1.0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto& p = band.poses[k];
+      const TerrainSe3 t = terrain_pca(map_, {p[0], p[1], p[2]}, cfg_.pca);
+      if (!t.ok) continue;
+      // Floor at 0.2: beyond 78 deg the hinges above already forbid the pose.
+      fv_[k] = std::max(0.2, std::cos(t.pitch(p[2])));
+      fw_[k] = std::max(0.2, t.cos_xi());
+    }
+  }
+
+  void add_terms(ceres::Problem& problem, Band& band, std::size_t first, std::size_t last) override {
+    namespace tt = teb_terms;
+    const TebConfig& c = cfg_.teb;
+    const double eps = c.penalty_epsilon;
+    const std::size_t n = band.size();
+    const double sw = std::sqrt(cfg_.w_terrain);
+    for (std::size_t k = first; k <= last && k < n; ++k) {
+      problem.AddResidualBlock(new ceres::NumericDiffCostFunction<TerrainHinge, ceres::CENTRAL, 2, 3>(new TerrainHinge{
+                                   &map_, cfg_.pca, sw, cfg_.cos_xi_min, cfg_.cos_xi_margin, cfg_.sigma_max,
+                                   cfg_.sigma_margin}),
+                               nullptr, band.poses[k].data());
+    }
+    // The core already bounds v, omega, a at the flat-ground limits; where the ground
+    // tilts, add the same terms at the corrected (tighter) limits.
+    constexpr double kFlat = 1.0 - 1e-6;
+    const double sv = std::sqrt(c.w_velocity), so = std::sqrt(c.w_omega);
+    const double sa = std::sqrt(c.w_acceleration), sal = std::sqrt(c.w_alpha);
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      const double fv = std::min(fv_[k], fv_[k + 1]), fw = std::min(fw_[k], fw_[k + 1]);
+      if (fv > kFlat && fw > kFlat) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::VelocityTerm, 2, 3, 3, 1>(new tt::VelocityTerm{
+                                   sv, so, c.v_max * fv, c.v_max_backwards * fv, c.omega_max * fw, eps}),
+                               nullptr, band.poses[k].data(), band.poses[k + 1].data(), &band.dt[k]);
+    }
+    for (std::size_t k = 0; k + 2 < n; ++k) {
+      const double fv = std::min({fv_[k], fv_[k + 1], fv_[k + 2]});
+      const double fw = std::min({fw_[k], fw_[k + 1], fw_[k + 2]});
+      if (fv > kFlat && fw > kFlat) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::AccelerationTerm, 2, 3, 3, 3, 1, 1>(
+                                   new tt::AccelerationTerm{sa, sal, c.a_max * fv, c.alpha_max * fw, eps}),
+                               nullptr, band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(),
+                               &band.dt[k], &band.dt[k + 1]);
+    }
+  }
+
+ private:
+  const TerrainMap& map_;
+  const UnevenConfig& cfg_;
+  std::vector<double> fv_, fw_;
+};
+
+}  // namespace
+
+void UnevenConfig::set(const std::string& key, const std::string& value) {
+  UnevenConfig copy = *this;
+  if (key.rfind("front.", 0) == 0) {
+    try {
+      copy.front.set(key.substr(6), value);
+    } catch (const InputError& e) {
+      throw InputError("<cli>", "uneven." + key, e.rule());
+    }
+  } else {
+    baseline_util::set_field(uneven_fields(copy), "uneven", key, value);
+  }
+  try {
+    copy.validate();
+  } catch (const InputError& e) {
+    throw InputError("<cli>", e.field(), e.rule());
+  }
+  *this = copy;
+}
+
+void UnevenConfig::validate() const {
+  teb.validate("uneven");
+  pca.validate("uneven");
+  const auto fail = [](const char* f, double v, const char* rule) {
+    std::ostringstream s;
+    s << v << ": " << rule;
+    throw InputError("<config>", std::string("uneven.") + f, s.str());
+  };
+  if (!(cos_xi_min >= 0.0 && cos_xi_min < 1.0)) fail("cos_xi_min", cos_xi_min, "must be in [0, 1)");
+  if (!(std::isfinite(sigma_max) && sigma_max > 0.0)) fail("sigma_max", sigma_max, "must be > 0");
+  if (!(cos_xi_margin >= 0.0 && cos_xi_margin < 1.0)) fail("cos_xi_margin", cos_xi_margin, "must be in [0, 1)");
+  if (!(sigma_margin >= 0.0 && sigma_margin < sigma_max)) fail("sigma_margin", sigma_margin, "must be in [0, sigma_max)");
+  if (!(std::isfinite(w_terrain) && w_terrain >= 0.0)) fail("w_terrain", w_terrain, "must be >= 0");
+  if (!(std::isfinite(goal_margin) && goal_margin >= 0.0)) fail("goal_margin", goal_margin, "must be >= 0");
+  if (!(std::isfinite(subgoal_reach_m) && subgoal_reach_m > 0.0)) fail("subgoal_reach_m", subgoal_reach_m, "must be > 0");
+  try {
+    front.validate();
+  } catch (const InputError& e) {
+    throw InputError(e.file(), "uneven.front." + e.field().substr(e.field().find('.') + 1), e.rule());
+  }
+}
+
+std::vector<baseline_util::FieldValue> UnevenConfig::values() const {
+  UnevenConfig copy = *this;
+  return baseline_util::field_values(uneven_fields(copy));
+}
+
+UnevenPlanner::UnevenPlanner(const RobotSpec& robot, const UnevenConfig& config)
+    : robot_(robot),
+      cfg_((config.validate(), config)),
+      core_(config.teb),
+      astar_(std::make_unique<HybridAStar>(robot, config.front)) {}
+
+UnevenPlanner::~UnevenPlanner() = default;
+
+void UnevenPlanner::reset() {
+  core_.reset();
+  stored_ = {};
+  front_ = {};
+  subgoal_ = false;
+  plans_made_ = 0;
+}
+
+TimedTrajectory UnevenPlanner::retimed(double t) const {
+  TimedTrajectory out;
+  const double elapsed = std::max(0.0, t - t_plan_);
+  out.poses.push_back(stored_.at_time(elapsed));
+  double tau = 0.0, prev = elapsed;
+  for (std::size_t k = 0; k + 1 < stored_.poses.size(); ++k) {
+    tau += stored_.dt[k];
+    if (tau <= elapsed + 1e-6) continue;
+    out.poses.push_back(stored_.poses[k + 1]);
+    out.dt.push_back(tau - prev);
+    prev = tau;
+  }
+  if (out.poses.size() == 1) {  // ran out: rest at the end
+    out.poses.push_back(out.poses.front());
+    out.dt.push_back(0.1);
+  }
+  return out;
+}
+
+PlanResult UnevenPlanner::plan(const PlanningProblem& pb) {
+  if (auto bad = baseline_util::check_problem(pb)) return *bad;
+  const bool goal_moved = std::hypot(pb.goal_x - goal_x_, pb.goal_y - goal_y_) > cfg_.teb.goal_jump;
+  bool need = stored_.empty() || goal_moved;
+  if (!need && subgoal_) {
+    const Pose2& end = stored_.poses.back();
+    const double d = std::hypot(end.x - pb.state.pose.x, end.y - pb.state.pose.y);
+    need = d < cfg_.subgoal_reach_m || pb.state.t - t_plan_ >= stored_.duration();
+  }
+  if (need) return plan_new(pb);
+  PlanResult res;
+  res.status = PlanStatus::kOk;
+  res.trajectory = retimed(pb.state.t);
+  return res;
+}
+
+PlanResult UnevenPlanner::plan_new(const PlanningProblem& pb) {
+  PlanResult res;
+  stored_ = {};
+  front_ = {};
+  core_.reset();
+  const Pose2& robot = pb.state.pose;
+  const TerrainMap& map = *pb.map;
+  const auto lg = baseline_util::clamp_goal_to_map(map, robot, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin);
+  Pose2 goal = lg.goal;
+  std::vector<Pose2> pts{robot};
+  if (pb.global_path && pb.global_path->poses.size() >= 2) {
+    // The global path's part inside the map (goal_margin from its edge), from the
+    // sample nearest the robot on.
+    const auto& gp = pb.global_path->poses;
+    const GridGeometry& g = map.geometry();
+    const double m = std::min({cfg_.goal_margin, 0.5 * g.size_x() - 1e-6, 0.5 * g.size_y() - 1e-6});
+    const auto inside = [&](const Pose2& p) {
+      return p.x >= g.origin_x + m && p.x <= g.x_max() - m && p.y >= g.origin_y + m && p.y <= g.y_max() - m;
+    };
+    std::size_t i0 = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < gp.size(); ++i) {
+      const double d = std::hypot(gp[i].x - robot.x, gp[i].y - robot.y);
+      if (d < best) best = d, i0 = i;
+    }
+    std::size_t i1 = i0;
+    while (i1 + 1 < gp.size() && inside(gp[i1 + 1])) ++i1;
+    for (std::size_t i = i0 + 1; i <= i1; ++i) pts.push_back(gp[i]);
+    subgoal_ = i1 + 1 < gp.size();
+    if (pts.size() < 2) pts.push_back(goal);
+    goal = {pts.back().x, pts.back().y, subgoal_ ? pts.back().yaw : pb.goal_yaw.value_or(pts.back().yaw)};
+  } else {
+    const GlobalPlanResult fr = astar_->plan(map, robot, goal.x, goal.y);
+    if (fr.status != PlanStatus::kOk) {
+      res.status = fr.status;
+      res.message = "front end (Hybrid A*): " + fr.message;
+      return res;
+    }
+    for (std::size_t i = 1; i < fr.path.poses.size(); ++i) pts.push_back(fr.path.poses[i]);
+    subgoal_ = lg.clamped;
+    goal.x = pts.back().x;
+    goal.y = pts.back().y;
+  }
+  front_ = resample_path(pts, 0.1);
+  const bool yaw_fixed = pb.goal_yaw.has_value() && !subgoal_;
+
+  // The band starts on the front-end path, poses v_max * dt_ref apart, timed by a
+  // trapezoidal profile inside the limits (as the core's LineToGoal).
+  const TebConfig& c = cfg_.teb;
+  const GlobalPath coarse = resample_path(pts, c.v_max * c.dt_ref);
+  Band band;
+  for (const auto& p : coarse.poses) band.poses.push_back({p.x, p.y, p.yaw});
+  if (band.poses.size() < 2) band.poses.push_back({goal.x, goal.y, goal.yaw});
+  band.poses.front() = {robot.x, robot.y, robot.yaw};
+  if (yaw_fixed) band.poses.back()[2] = goal.yaw;
+  const double total = coarse.length();
+  const double vc = c.v_max - c.penalty_epsilon, ac = c.a_max - c.penalty_epsilon;
+  const double v0 = std::clamp(pb.state.v, 0.0, vc);
+  double s = 0.0;
+  for (std::size_t k = 0; k + 1 < band.poses.size(); ++k) {
+    const double ds = std::hypot(band.poses[k + 1][0] - band.poses[k][0], band.poses[k + 1][1] - band.poses[k][1]);
+    const double sm = s + 0.5 * ds;
+    const double v = std::min({vc, std::sqrt(v0 * v0 + 2.0 * ac * sm), std::sqrt(2.0 * ac * std::max(0.0, total - sm))});
+    band.dt.push_back(std::max(0.05, ds / std::max(v, 1e-3)));
+    s += ds;
+  }
+  core_.band() = band;
+
+  PlanningProblem local = pb;
+  local.global_path = &front_;
+  UnevenHook hook(map, cfg_);
+  const TebSolveInfo info = core_.optimise(local, yaw_fixed, &hook);
+  res.iterations = info.lm_iterations;
+  if (info.numerical_failure) {
+    res.status = PlanStatus::kNumericalFailure;
+    res.message = "the optimisation produced a non-finite band";
+    return res;
+  }
+  stored_ = core_.band().to_trajectory();
+  t_plan_ = pb.state.t;
+  goal_x_ = pb.goal_x;
+  goal_y_ = pb.goal_y;
+  ++plans_made_;
+  res.status = PlanStatus::kOk;
+  res.trajectory = retimed(pb.state.t);
+  return res;
+}
+
+}  // namespace capbench

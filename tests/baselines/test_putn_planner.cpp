@@ -1,0 +1,164 @@
+// PUTN-like: PF-RRT* + GPR + NMPC on a flat world with trees (target only and with a
+// global path), on a slope (terrain-projected dynamics) and on forest's default task.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../planners/plane_map.hpp"
+#include "capbench/baselines/global_sources.hpp"
+#include "capbench/baselines/putn_planner.hpp"
+#include "capbench/worlds/error.hpp"
+#include "capbench/worlds/world.hpp"
+#include "local_world.hpp"
+
+namespace capbench {
+namespace {
+
+using testing::forest_map;
+using testing::min_clearance;
+
+PlanningProblem problem(const TerrainMap& map, double gx, double gy) {
+  PlanningProblem pb;
+  pb.map = &map;
+  pb.state.pose = {0.0, 0.0, 0.0};
+  pb.goal_x = gx;
+  pb.goal_y = gy;
+  return pb;
+}
+
+// Drives the robot kinematically along each plan's first 0.1 s, as a perfect tracker
+// would, and returns the visited poses.
+std::vector<Pose2> roll_out(PutnPlanner& p, PlanningProblem pb, int steps, int* failures) {
+  std::vector<Pose2> visited{pb.state.pose};
+  *failures = 0;
+  for (int i = 0; i < steps; ++i) {
+    const PlanResult r = p.plan(pb);
+    if (r.status != PlanStatus::kOk) {
+      ++*failures;
+      continue;
+    }
+    const Pose2 next = r.trajectory.at_time(0.1);
+    const Pose2 prev = pb.state.pose;
+    pb.state.v = std::hypot(next.x - prev.x, next.y - prev.y) / 0.1;
+    pb.state.omega = wrap_angle(next.yaw - prev.yaw) / 0.1;
+    pb.state.pose = next;
+    pb.state.t += 0.1;
+    visited.push_back(next);
+    if (std::hypot(next.x - pb.goal_x, next.y - pb.goal_y) < 0.3) break;
+  }
+  return visited;
+}
+
+TEST(PutnPlanner, TargetOnlyRunsPfRrtAndPredictsAFeasibleTrajectory) {
+  const TerrainMap map = forest_map(-4, -4, 12, testing::scattered_trees());
+  PutnPlanner putn(RobotSpec{});
+  const PlanResult r = putn.plan(problem(map, 6.0, 0.0));
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  EXPECT_EQ(putn.tree_plans(), 1);
+  ASSERT_EQ(r.trajectory.poses.size(), 11u);  // x_0..x_N
+  for (double dt : r.trajectory.dt) EXPECT_EQ(dt, 0.2);
+  for (double tau : putn.path_tau()) {
+    EXPECT_GE(tau, 0.0);
+    EXPECT_LE(tau, 1.0);
+  }
+  const auto& u = putn.inputs();
+  for (std::size_t k = 0; k < u.size(); k += 2) {
+    EXPECT_GE(u[k], -1e-9);
+    EXPECT_LE(u[k], 0.8 + 1e-9);
+    EXPECT_LE(std::abs(u[k + 1]), 1.0 + 1e-9);
+  }
+  EXPECT_LE(u[0], 0.5 * 0.2 + 1e-9);  // from rest, within a_max T
+}
+
+TEST(PutnPlanner, ClosedKinematicLoopReachesTheGoalClearOfTrees) {
+  const TerrainMap map = forest_map(-4, -4, 12, testing::scattered_trees());
+  PutnPlanner putn(RobotSpec{});
+  int failures = 0;
+  const auto visited = roll_out(putn, problem(map, 6.0, 0.0), 250, &failures);
+  EXPECT_EQ(failures, 0);
+  EXPECT_LT(std::hypot(visited.back().x - 6.0, visited.back().y), 0.3);
+  TimedTrajectory t;
+  t.poses = visited;
+  t.dt.assign(visited.size() - 1, 0.1);
+  EXPECT_GT(min_clearance(map, t), 0.35);
+  EXPECT_GT(putn.tree_plans(), 10);  // re-planned its tree every call
+}
+
+TEST(PutnPlanner, FollowsAGivenGlobalPathWithoutATree) {
+  const TerrainMap map = forest_map(-4, -4, 12, {});
+  GlobalPath gp;
+  for (int i = 0; i <= 60; ++i) gp.poses.push_back({0.1 * i, 1.0 - std::cos(M_PI * 0.1 * i / 6.0), 0.0});
+  gp.spacing = 0.1;
+  PlanningProblem pb = problem(map, 6.0, 2.0);
+  pb.global_path = &gp;
+  PutnPlanner putn(RobotSpec{});
+  int failures = 0;
+  const auto visited = roll_out(putn, pb, 250, &failures);
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(putn.tree_plans(), 0);
+  EXPECT_LT(std::hypot(visited.back().x - 6.0, visited.back().y - 2.0), 0.3);
+  double dev = 0.0;
+  for (const auto& p : visited) dev = std::max(dev, std::abs(p.y - (1.0 - std::cos(M_PI * p.x / 6.0))));
+  EXPECT_LT(dev, 0.25);
+}
+
+TEST(PutnPlanner, SlopeProjectsTheSpeed) {
+  // Up a 20 deg plane the plane speed of the prediction is v cos(20 deg).
+  const double slope = 20.0 * M_PI / 180.0;
+  const TerrainMap map = testing::plane_map(slope, 0.0, -4, -4, 12, 8);
+  PutnPlanner putn(RobotSpec{});
+  PlanningProblem pb = problem(map, 6.0, 0.0);
+  pb.state.v = 0.6;
+  const PlanResult r = putn.plan(pb);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const double v0 = putn.inputs()[0];
+  const double dx = r.trajectory.poses[1].x - r.trajectory.poses[0].x;
+  EXPECT_NEAR(dx / 0.2, v0 * std::cos(slope), 1e-6);
+  EXPECT_GT(v0, 0.3);
+}
+
+TEST(PutnPlanner, ForestDefaultTaskWithGlobalPath) {
+  const World w = load_world(CAPBENCH_SOURCE_DIR "/worlds/forest.yaml");
+  const TerrainMap world_map(w.mapped_heights());
+  const Task& task = w.tasks.front();
+  auto src = make_global_path_source("pf_rrt", RobotSpec{}, 1);
+  const GlobalPlanResult gp = src->plan(world_map, task.start, task.goal_x, task.goal_y);
+  ASSERT_EQ(gp.status, PlanStatus::kOk) << gp.message;
+  const TerrainMap local(w.mapped_heights().crop(task.start.x, task.start.y, 8.0, 8.0));
+  PlanningProblem pb;
+  pb.map = &local;
+  pb.state.pose = task.start;
+  pb.goal_x = task.goal_x;
+  pb.goal_y = task.goal_y;
+  pb.global_path = &gp.path;
+  PutnPlanner putn(RobotSpec{});
+  const PlanResult r = putn.plan(pb);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  EXPECT_GT(min_clearance(local, r.trajectory), 0.35);
+  EXPECT_GT(r.trajectory.length(), 0.05);
+}
+
+TEST(PutnPlanner, DeterministicAndConfigErrors) {
+  const TerrainMap map = forest_map(-4, -4, 12, testing::scattered_trees());
+  PutnPlanner a(RobotSpec{}), b(RobotSpec{});
+  const PlanResult ra = a.plan(problem(map, 6.0, 0.0)), rb = b.plan(problem(map, 6.0, 0.0));
+  ASSERT_EQ(ra.trajectory.poses.size(), rb.trajectory.poses.size());
+  for (std::size_t k = 0; k < ra.trajectory.poses.size(); ++k) {
+    EXPECT_EQ(ra.trajectory.poses[k].x, rb.trajectory.poses[k].x);
+    EXPECT_EQ(ra.trajectory.poses[k].y, rb.trajectory.poses[k].y);
+  }
+  PutnConfig c;
+  EXPECT_THROW(c.set("nmpc_horizon", "1"), InputError);
+  EXPECT_THROW(c.set("tree.nope", "1"), InputError);
+  c.set("tree.iterations", "800");
+  EXPECT_EQ(c.tree.iterations, 800);
+  try {
+    c.set("r_v", "-1");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "putn.r_v");
+  }
+}
+
+}  // namespace
+}  // namespace capbench
