@@ -1,0 +1,105 @@
+#pragma once
+// Hybrid A* (Dolgov et al. 2008) for the diff-drive Scout over a whole world's
+// heightfield, as Uneven-Planner's front end: a search over SE(2) with the continuous
+// pose kept inside each (x, y, heading) bin, forward motion primitives (straight and
+// arcs) plus turns on the spot at a cost, a footprint check against obstacle cells
+// and against cells steeper than a limit, a per-step terrain cost (slope and
+// roughness), an admissible heuristic and an analytic expansion to the goal along a
+// Reeds-Shepp curve (OMPL's ReedsSheppStateSpace).
+//
+// Reverse gear: a Reeds-Shepp curve may contain reverse segments; a diff-drive robot
+// would rather turn on the spot, and the path handed to the local planner should be
+// driven forwards, so by default such curves are rejected and the search goes on
+// (`analytic_allow_reverse`). The goal has no heading; the expansion tries the
+// bearing from the node to the goal and that bearing +-`analytic_heading_offsets_deg`.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "capbench/planners/types.hpp"
+#include "capbench/worlds/robot.hpp"
+
+namespace capbench {
+
+struct HybridAStarConfig {
+  int heading_bins = 72;               // bins over 2 pi (5 deg each)
+  double xy_resolution_m = 0.2;        // [m] bin size in x and y
+  double step_m = 0.4;                 // [m] arc length of one forward primitive
+  double min_turn_radius_m = 1.0;      // [m] tightest primitive arc; also the Reeds-Shepp radius
+  int arcs_per_side = 2;               // arcs of curvature k/arcs_per_side / min_turn_radius, k = 1..n
+  bool turn_in_place = true;           // add +-turn_in_place_step_deg rotations on the spot
+  double turn_in_place_step_deg = 15.0;  // [deg]
+  double turn_in_place_cost_m_per_rad = 0.6;  // [m/rad] path-length equivalent of rotating
+  double arc_cost_factor = 0.05;       // extra cost per metre of arc at the tightest radius
+  // [deg] cells steeper than this (plane fit over slope_window_m) are untraversable: the
+  // Scout's static pitch tip-over angle, atan(0.249 / 0.35). At 28 deg hilliness's
+  // winding ramp was not found within max_expansions.
+  double max_slope_deg = 35.0;
+  double slope_window_m = 0.3;         // [m] half-width of the plane fit for slope and roughness
+  double w_slope = 2.0;                // cost per metre times (slope / max_slope)^2
+  double w_roughness = 1.0;            // cost per metre times roughness / roughness_ref_m
+  double roughness_ref_m = 0.05;       // [m] RMS plane-fit residual that costs w_roughness per metre
+  double collision_margin_m = 0.05;    // [m] added to the footprint's covering circles
+  double collision_step_m = 0.1;       // [m] spacing of footprint checks along a primitive
+  double heuristic_resolution_m = 0.2; // [m] grid of the 2D Dijkstra heuristic
+  // The heuristic max(Euclid, grid Dijkstra / 1.0824 - cell diagonal) is admissible;
+  // this weight inflates it (weighted A*). With 1 the terrain cost makes the search
+  // expand > 100k nodes on hilliness; with 3 it took 321 for a path 0.9 % costlier
+  // than with 2 (measured on the default task).
+  double heuristic_weight = 3.0;
+  double analytic_distance_m = 6.0;    // [m] try the Reeds-Shepp expansion within this distance of the goal
+  int analytic_interval = 4;           // ... on every n-th expansion
+  std::vector<double> analytic_heading_offsets_deg = {0.0, 30.0, -30.0, 60.0, -60.0};
+  bool analytic_allow_reverse = false; // accept Reeds-Shepp curves with reverse segments
+  double goal_tolerance_m = 0.3;       // [m] a node this close to the goal position ends the search
+  int max_expansions = 300000;         // bound on popped nodes: no_solution when exhausted
+  double path_spacing_m = 0.1;         // [m] spacing of the returned poses
+
+  // KEY=VALUE override; throws InputError("<cli>", "--param", ...) for unknown keys.
+  void set(const std::string& key, const std::string& value);
+  // Throws InputError("<config>", "hybrid_astar.<field>", rule).
+  void validate() const;
+};
+
+// The search's footprint model: circles along the body axis covering the body box.
+struct FootprintCircles {
+  std::vector<double> offsets_m;  // along the heading, from the centre
+  double radius_m = 0.0;
+  double inscribed_radius_m = 0.0;  // half the body width: inside the body for any heading
+};
+FootprintCircles cover_footprint(double length, double width, int circles = 3);
+
+struct HybridAStarStats {
+  int expansions = 0;
+  bool analytic = false;  // the goal was reached by the Reeds-Shepp expansion
+  double cost = 0.0;      // search cost of the path
+};
+
+class HybridAStar final : public GlobalPathSource {
+ public:
+  HybridAStar(const RobotSpec& robot, HybridAStarConfig cfg = {});
+  ~HybridAStar() override;
+  std::string name() const override { return "hybrid_astar"; }
+  GlobalPlanResult plan(const TerrainMap& map, const Pose2& start, double goal_x, double goal_y) override;
+
+  const HybridAStarConfig& config() const { return cfg_; }
+  const HybridAStarStats& last_stats() const { return stats_; }
+
+ private:
+  RobotSpec robot_;
+  HybridAStarConfig cfg_;
+  FootprintCircles circles_;
+  HybridAStarStats stats_;
+};
+
+// The shortest Reeds-Shepp curve of turning radius `radius` [m] from `from` to `to`
+// (OMPL's ReedsSheppStateSpace), sampled every `step` [m], both ends included.
+// `reverse_m` receives the length driven backwards [m].
+struct ReedsSheppSamples {
+  std::vector<Pose2> poses;
+  double length_m = 0.0;
+  double reverse_m = 0.0;
+};
+ReedsSheppSamples reeds_shepp_samples(const Pose2& from, const Pose2& to, double radius, double step);
+
+}  // namespace capbench

@@ -1,0 +1,73 @@
+#pragma once
+// PF-RRT*, the global planner of PUTN (Jian et al., IROS 2022), on OMPL: RRT* in the
+// plane (RealVectorStateSpace(2)), every sample projected onto the terrain and scored
+// with PUTN's plane-fit traversability tau (traversability.hpp); the edge cost is
+// PUTN's length * (1 + 0.1 (1/(1.0001 - tau1) + 1/(1.0001 - tau2))). As in PUTN a
+// node is kept whatever its tau (a high tau only raises the cost); samples off the map
+// or closer to an obstacle than the robot's circumscribed radius are invalid.
+//
+// Budget: an iteration count, never wall-clock time, so results repeat.
+//
+// Randomness: OMPL's ompl::RNG::setSeed is process-global and only takes effect
+// before the first RNG is constructed, so it cannot make repeated runs in one process
+// repeat. Instead every random draw that shapes the tree comes from this planner's
+// seed: the uniform samples from a state sampler of our own (capbench::Rng), the
+// goal-bias coin from RRT*'s own RNG re-seeded with RNG::setLocalSeed. OMPL's GNAT
+// nearest-neighbour structure draws pivots from its own RNG, which changes its
+// layout but not the (exact) neighbours it returns.
+//
+// Neighbourhood: OMPL's RRT* rewires over the k = k_rrt log(n) nearest nodes (or a
+// radius capped at the steer range), so PUTN's fixed 1 m neighbour radius cannot be
+// set; k-nearest with OMPL's default rewire factor is used.
+#include <cstdint>
+#include <string>
+
+#include "capbench/baselines/traversability.hpp"
+#include "capbench/planners/types.hpp"
+#include "capbench/worlds/robot.hpp"
+
+namespace capbench {
+
+struct PfRrtConfig {
+  double steer_m = 0.35;          // [m] RRT* range (PUTN: step 0.3-0.4)
+  double goal_bias = 0.15;        // probability of sampling the goal (PUTN)
+  int iterations = 4000;          // RRT* iterations per query (the budget)
+  bool stop_at_first_solution = false;  // return the first exact solution instead
+  double rewire_factor = 1.1;     // OMPL's k_rrt scale
+  double goal_tolerance_m = 0.2;  // [m]
+  double clearance_margin_m = 0.1;  // [m] added to the robot's circumscribed radius
+  double check_resolution_m = 0.05; // [m] spacing of validity checks along an edge
+  double path_spacing_m = 0.1;    // [m] spacing of the returned poses
+  TraversabilityConfig traversability;
+
+  // KEY=VALUE override; "traversability.<key>" goes to the nested config.
+  void set(const std::string& key, const std::string& value);
+  // Throws InputError("<config>", "pf_rrt.<field>", rule).
+  void validate() const;
+};
+
+struct PfRrtStats {
+  unsigned iterations = 0;
+  double cost = 0.0;          // PUTN cost of the returned path
+  int first_solution_iteration = -1;
+};
+
+class PfRrtStar final : public GlobalPathSource {
+ public:
+  PfRrtStar(const RobotSpec& robot, PfRrtConfig cfg = {}, std::uint64_t seed = 1);
+  std::string name() const override { return "pf_rrt"; }
+  // Every call starts from the same seed: the same query gives the same path.
+  GlobalPlanResult plan(const TerrainMap& map, const Pose2& start, double goal_x, double goal_y) override;
+
+  const PfRrtConfig& config() const { return cfg_; }
+  const PfRrtStats& last_stats() const { return stats_; }
+  double robot_radius() const { return robot_radius_; }
+
+ private:
+  PfRrtConfig cfg_;
+  std::uint64_t seed_;
+  double robot_radius_;
+  PfRrtStats stats_;
+};
+
+}  // namespace capbench

@@ -1,0 +1,103 @@
+#include "capbench/baselines/global_sources.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "capbench/baselines/hybrid_astar.hpp"
+#include "capbench/baselines/pf_rrt.hpp"
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+
+std::vector<std::string> global_source_names() { return {"hybrid_astar", "pf_rrt", "none"}; }
+
+std::unique_ptr<GlobalPathSource> make_global_path_source(const std::string& name, const RobotSpec& robot,
+                                                          std::uint64_t seed, const ParamOverrides& overrides) {
+  if (name == "hybrid_astar") {
+    HybridAStarConfig cfg;
+    for (const auto& [k, v] : overrides) cfg.set(k, v);
+    cfg.validate();
+    return std::make_unique<HybridAStar>(robot, cfg);
+  }
+  if (name == "pf_rrt") {
+    PfRrtConfig cfg;
+    for (const auto& [k, v] : overrides) cfg.set(k, v);
+    cfg.validate();
+    return std::make_unique<PfRrtStar>(robot, cfg, seed);
+  }
+  if (name == "none") {
+    if (!overrides.empty()) throw InputError("<cli>", "--param", "the target-only source 'none' takes no parameters");
+    return nullptr;
+  }
+  throw InputError("<cli>", "--global", "unknown global path source '" + name + "' (known: hybrid_astar, pf_rrt, none)");
+}
+
+GlobalPath resample_path(const std::vector<Pose2>& points, double spacing) {
+  GlobalPath out;
+  out.spacing = spacing;
+  if (points.empty()) return out;
+  // Drop repeated positions (turns on the spot): a global path is a route in the plane.
+  std::vector<Pose2> p;
+  p.reserve(points.size());
+  for (const auto& q : points)
+    if (p.empty() || std::hypot(q.x - p.back().x, q.y - p.back().y) > 1e-9) p.push_back(q);
+  if (p.size() == 1) {
+    out.poses = p;
+    return out;
+  }
+  std::vector<double> s(p.size(), 0.0);
+  for (std::size_t k = 1; k < p.size(); ++k) s[k] = s[k - 1] + std::hypot(p[k].x - p[k - 1].x, p[k].y - p[k - 1].y);
+  const double total = s.back();
+  const int n = std::max(1, static_cast<int>(std::ceil(total / spacing - 1e-9)));
+  std::size_t seg = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double sk = std::min(total, total * k / n);
+    while (seg + 2 < p.size() && s[seg + 1] < sk) ++seg;
+    const double len = s[seg + 1] - s[seg];
+    const double f = len > 0 ? std::clamp((sk - s[seg]) / len, 0.0, 1.0) : 0.0;
+    const double dx = p[seg + 1].x - p[seg].x, dy = p[seg + 1].y - p[seg].y;
+    out.poses.push_back({p[seg].x + f * dx, p[seg].y + f * dy, std::atan2(dy, dx)});
+  }
+  return out;
+}
+
+bool footprint_hits_obstacle(const TerrainMap& map, const Pose2& pose, double length, double width) {
+  const auto& g = map.geometry();
+  const double r = 0.5 * std::hypot(length, width);
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const int i0 = std::max(0, g.nearest_i(pose.x - r) - 1), i1 = std::min(g.nx - 1, g.nearest_i(pose.x + r) + 1);
+  const int j0 = std::max(0, g.nearest_j(pose.y - r) - 1), j1 = std::min(g.ny - 1, g.nearest_j(pose.y + r) + 1);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      if (!map.obstacle_cell(i, j)) continue;
+      const double dx = g.x_of(i) - pose.x, dy = g.y_of(j) - pose.y;
+      const double u = c * dx + s * dy, v = -s * dx + c * dy;
+      if (std::abs(u) <= 0.5 * length && std::abs(v) <= 0.5 * width) return true;
+    }
+  return false;
+}
+
+GlobalPathStats measure_path(const TerrainMap& map, const GlobalPath& path, const RobotSpec& robot) {
+  GlobalPathStats st;
+  st.length_m = path.length();
+  st.min_clearance_m = std::numeric_limits<double>::infinity();
+  const auto& p = path.poses;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    st.min_clearance_m = std::min(st.min_clearance_m, map.clearance(p[k].x, p[k].y));
+    if (footprint_hits_obstacle(map, p[k], robot.body_length, robot.body_width)) ++st.footprint_collisions;
+    st.max_slope_deg = std::max(st.max_slope_deg, map.slope_rad(p[k].x, p[k].y) * 180.0 / M_PI);
+    if (k + 1 == p.size()) break;
+    const double d = std::hypot(p[k + 1].x - p[k].x, p[k + 1].y - p[k].y);
+    const int m = static_cast<int>(std::ceil(d / 0.05));
+    for (int q = 1; q < m; ++q) {
+      const double f = static_cast<double>(q) / m;
+      const double x = p[k].x + f * (p[k + 1].x - p[k].x), y = p[k].y + f * (p[k + 1].y - p[k].y);
+      st.max_slope_deg = std::max(st.max_slope_deg, map.slope_rad(x, y) * 180.0 / M_PI);
+      st.min_clearance_m = std::min(st.min_clearance_m, map.clearance(x, y));
+    }
+  }
+  return st;
+}
+
+}  // namespace capbench

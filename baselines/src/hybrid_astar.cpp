@@ -1,0 +1,562 @@
+#include "capbench/baselines/hybrid_astar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+#include <queue>
+#include <sstream>
+
+#include "capbench/baselines/global_sources.hpp"
+#include "param_util.hpp"
+
+namespace capbench {
+
+namespace ob = ompl::base;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTwoPi = 2.0 * M_PI;
+// Octile distance on an 8-connected grid exceeds the Euclidean one by at most
+// sqrt(4 - 2 sqrt(2)) = 1.0824; dividing by it keeps the grid heuristic a lower bound.
+constexpr double kOctileOverEuclid = 1.0823922002923940;
+
+// 1D squared Euclidean distance transform (Felzenszwalb and Huttenlocher 2012): lower
+// envelope of parabolas rooted at the sites, f = 0 at sites and +inf elsewhere.
+void edt_1d(const double* f, int n, std::ptrdiff_t stride, double* out, std::vector<int>& v, std::vector<double>& z) {
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    const double fq = f[q * stride];
+    if (!std::isfinite(fq)) continue;
+    double s = -kInf;
+    while (k >= 0) {
+      const int p = v[k];
+      s = ((fq + double(q) * q) - (f[p * stride] + double(p) * p)) / (2.0 * (q - p));
+      if (s > z[k]) break;
+      --k;
+    }
+    ++k;
+    v[k] = q;
+    z[k] = k == 0 ? -kInf : s;
+  }
+  if (k < 0) {
+    for (int q = 0; q < n; ++q) out[q * stride] = kInf;
+    return;
+  }
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    while (j < k && z[j + 1] < q) ++j;
+    const int p = v[j];
+    out[q * stride] = double(q - p) * (q - p) + f[p * stride];
+  }
+}
+
+// Per-query terrain layers at the map's samples.
+struct Layers {
+  int nx = 0, ny = 0;
+  double res = 0.1;
+  std::vector<float> slope_deg, roughness;  // plane fit over a (2k+1)^2 window
+  std::vector<std::uint8_t> blocked;        // obstacle or steeper than the limit
+  std::vector<float> dist;                  // [m] to the nearest blocked sample centre
+  std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * nx + i; }
+};
+
+Layers build_layers(const TerrainMap& map, const HybridAStarConfig& cfg) {
+  const auto& hf = map.heightfield();
+  Layers L;
+  L.nx = hf.nx();
+  L.ny = hf.ny();
+  L.res = hf.resolution();
+  const int nx = L.nx, ny = L.ny;
+  const std::size_t n = static_cast<std::size_t>(nx) * ny;
+  L.slope_deg.assign(n, 0.0f);
+  L.roughness.assign(n, 0.0f);
+  L.blocked.assign(n, 0);
+  // Least-squares plane over a square window from summed-area tables of z, i z, j z
+  // and z^2: on a full symmetric window the fit decouples, so each cell is O(1).
+  const int k = std::max(1, static_cast<int>(std::lround(cfg.slope_window_m / L.res)));
+  const std::size_t W = static_cast<std::size_t>(nx) + 1;
+  std::vector<double> Sz(W * (ny + 1), 0.0), Si(W * (ny + 1), 0.0), Sj(W * (ny + 1), 0.0), Szz(W * (ny + 1), 0.0);
+  for (int j = 0; j < ny; ++j) {
+    double rz = 0, ri = 0, rj = 0, rzz = 0;
+    for (int i = 0; i < nx; ++i) {
+      const double z = hf.at(i, j);
+      rz += z;
+      ri += i * z;
+      rj += j * z;
+      rzz += z * z;
+      const std::size_t a = (j + 1) * W + (i + 1), b = j * W + (i + 1);
+      Sz[a] = Sz[b] + rz;
+      Si[a] = Si[b] + ri;
+      Sj[a] = Sj[b] + rj;
+      Szz[a] = Szz[b] + rzz;
+    }
+  }
+  auto box = [&](const std::vector<double>& S, int i0, int j0, int i1, int j1) {
+    return S[(j1 + 1) * W + (i1 + 1)] - S[j0 * W + (i1 + 1)] - S[(j1 + 1) * W + i0] + S[j0 * W + i0];
+  };
+  const double m = 2.0 * k + 1.0, cnt = m * m;
+  const double sxx = m * (k * (k + 1.0) * (2.0 * k + 1.0) / 3.0);  // sum of (i - ic)^2 over the window
+  const double tan_lim = std::tan(cfg.max_slope_deg * M_PI / 180.0);
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const std::size_t c = L.idx(i, j);
+      double slope_tan, rough = 0.0;
+      if (i - k >= 0 && j - k >= 0 && i + k < nx && j + k < ny) {
+        const double sz = box(Sz, i - k, j - k, i + k, j + k);
+        const double siz = box(Si, i - k, j - k, i + k, j + k) - i * sz;
+        const double sjz = box(Sj, i - k, j - k, i + k, j + k) - j * sz;
+        const double szz = box(Szz, i - k, j - k, i + k, j + k);
+        const double a = siz / sxx, b = sjz / sxx;  // dz per sample step
+        slope_tan = std::hypot(a, b) / L.res;
+        const double ss = szz - sz * sz / cnt - a * siz - b * sjz;
+        rough = std::sqrt(std::max(0.0, ss) / cnt);
+      } else {
+        slope_tan = hf.sample_gradient(i, j).norm();  // the window would leave the map
+      }
+      L.slope_deg[c] = static_cast<float>(std::atan(slope_tan) * 180.0 / M_PI);
+      L.roughness[c] = static_cast<float>(rough);
+      L.blocked[c] = map.obstacle_cell(i, j) || slope_tan > tan_lim;
+    }
+  }
+  // Exact Euclidean distance to the nearest blocked sample, columns then rows.
+  std::vector<double> f(n), g(n);
+  for (std::size_t c = 0; c < n; ++c) f[c] = L.blocked[c] ? 0.0 : kInf;
+  const int nmax = std::max(nx, ny);
+  std::vector<int> v(nmax);
+  std::vector<double> z(nmax + 1);
+  for (int i = 0; i < nx; ++i) edt_1d(&f[i], ny, nx, &g[i], v, z);
+  for (int j = 0; j < ny; ++j) edt_1d(&g[L.idx(0, j)], nx, 1, &f[L.idx(0, j)], v, z);
+  L.dist.resize(n);
+  for (std::size_t c = 0; c < n; ++c) L.dist[c] = static_cast<float>(std::sqrt(f[c]) * L.res);
+  return L;
+}
+
+// 2D Dijkstra from the goal over a coarse grid whose cells are free when any of their
+// samples could hold the robot's centre (no blocked sample within the inscribed
+// radius): a relaxation of the real problem, so its distances are lower bounds.
+struct GridHeuristic {
+  int cx = 0, cy = 0, f = 1;
+  double cell = 0.2;
+  std::vector<double> d;
+};
+
+GridHeuristic build_heuristic(const Layers& L, const GridGeometry& g, const HybridAStarConfig& cfg, double inscribed,
+                              double gx, double gy) {
+  GridHeuristic H;
+  H.f = std::max(1, static_cast<int>(std::lround(cfg.heuristic_resolution_m / L.res)));
+  H.cell = H.f * L.res;
+  H.cx = (L.nx + H.f - 1) / H.f;
+  H.cy = (L.ny + H.f - 1) / H.f;
+  const std::size_t nc = static_cast<std::size_t>(H.cx) * H.cy;
+  std::vector<std::uint8_t> free(nc, 0);
+  for (int j = 0; j < L.ny; ++j)
+    for (int i = 0; i < L.nx; ++i)
+      if (L.dist[L.idx(i, j)] >= inscribed) free[static_cast<std::size_t>(j / H.f) * H.cx + i / H.f] = 1;
+  H.d.assign(nc, kInf);
+  const int gi = std::clamp(g.nearest_i(gx), 0, L.nx - 1) / H.f, gj = std::clamp(g.nearest_j(gy), 0, L.ny - 1) / H.f;
+  const std::size_t s = static_cast<std::size_t>(gj) * H.cx + gi;
+  if (!free[s]) return H;
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  H.d[s] = 0.0;
+  open.push({0.0, s});
+  const double diag = H.cell * std::sqrt(2.0);
+  while (!open.empty()) {
+    const auto [dc, c] = open.top();
+    open.pop();
+    if (dc > H.d[c]) continue;
+    const int ci = static_cast<int>(c % H.cx), cj = static_cast<int>(c / H.cx);
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        if (!di && !dj) continue;
+        const int ni = ci + di, nj = cj + dj;
+        if (ni < 0 || nj < 0 || ni >= H.cx || nj >= H.cy) continue;
+        const std::size_t nn = static_cast<std::size_t>(nj) * H.cx + ni;
+        if (!free[nn]) continue;
+        const double nd = dc + ((di && dj) ? diag : H.cell);
+        if (nd < H.d[nn]) {
+          H.d[nn] = nd;
+          open.push({nd, nn});
+        }
+      }
+  }
+  return H;
+}
+
+// Samples a Reeds-Shepp curve through OMPL, reusing one state space.
+class ReedsSheppSampler {
+ public:
+  explicit ReedsSheppSampler(double radius) : space_(std::make_shared<ob::ReedsSheppStateSpace>(radius)), radius_(radius) {
+    a_ = space_->allocState();
+    b_ = space_->allocState();
+    c_ = space_->allocState();
+  }
+  ~ReedsSheppSampler() {
+    space_->freeState(a_);
+    space_->freeState(b_);
+    space_->freeState(c_);
+  }
+  ReedsSheppSampler(const ReedsSheppSampler&) = delete;
+  ReedsSheppSampler& operator=(const ReedsSheppSampler&) = delete;
+
+  ReedsSheppSamples sample(const Pose2& from, const Pose2& to, double step) const {
+    set(a_, from);
+    set(b_, to);
+    ob::ReedsSheppStateSpace::ReedsSheppPath path = space_->reedsShepp(a_, b_);
+    ReedsSheppSamples out;
+    out.length_m = radius_ * path.length();
+    for (double l : path.length_) out.reverse_m += l < 0 ? -l * radius_ : 0.0;
+    const int n = std::max(1, static_cast<int>(std::ceil(out.length_m / step)));
+    out.poses.reserve(n + 1);
+    out.poses.push_back(from);
+    bool first = false;  // `path` is already computed: interpolate along it
+    for (int q = 1; q < n; ++q) {
+      space_->interpolate(a_, b_, static_cast<double>(q) / n, first, path, c_);
+      const auto* s = c_->as<ob::SE2StateSpace::StateType>();
+      out.poses.push_back({s->getX(), s->getY(), wrap_angle(s->getYaw())});
+    }
+    out.poses.push_back(to);
+    return out;
+  }
+
+ private:
+  static void set(ob::State* st, const Pose2& p) {
+    auto* s = st->as<ob::SE2StateSpace::StateType>();
+    s->setXY(p.x, p.y);
+    s->setYaw(p.yaw);
+  }
+  std::shared_ptr<ob::ReedsSheppStateSpace> space_;
+  double radius_;
+  ob::State *a_, *b_, *c_;
+};
+
+struct Node {
+  double x, y, yaw, g;
+  int parent;
+  int motion;  // -1 start, 0..P-1 primitive, P.. spot turns
+  bool closed;
+};
+
+struct Motion {
+  double curvature = 0.0;  // [1/m]; spot turn when `spot` != 0
+  double spot = 0.0;       // [rad] rotation on the spot
+};
+
+// Poses along a motion from p, the end included, spaced at most `step` apart.
+void roll_out(const Pose2& p, const Motion& m, double length, double step, std::vector<Pose2>& out) {
+  out.clear();
+  if (m.spot != 0.0) {
+    const int n = std::max(1, static_cast<int>(std::ceil(std::abs(m.spot) / (5.0 * M_PI / 180.0))));
+    for (int q = 1; q <= n; ++q) out.push_back({p.x, p.y, wrap_angle(p.yaw + m.spot * q / n)});
+    return;
+  }
+  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+  for (int q = 1; q <= n; ++q) {
+    const double s = length * q / n;
+    if (m.curvature == 0.0) {
+      out.push_back({p.x + s * std::cos(p.yaw), p.y + s * std::sin(p.yaw), p.yaw});
+    } else {
+      const double yaw = p.yaw + m.curvature * s;
+      out.push_back({p.x + (std::sin(yaw) - std::sin(p.yaw)) / m.curvature,
+                     p.y - (std::cos(yaw) - std::cos(p.yaw)) / m.curvature, wrap_angle(yaw)});
+    }
+  }
+}
+
+}  // namespace
+
+// ---- config -------------------------------------------------------------------
+
+void HybridAStarConfig::set(const std::string& key, const std::string& value) {
+  auto d = [&] { return param::to_double(key, value); };
+  if (key == "heading_bins") heading_bins = static_cast<int>(param::to_int(key, value));
+  else if (key == "xy_resolution_m") xy_resolution_m = d();
+  else if (key == "step_m") step_m = d();
+  else if (key == "min_turn_radius_m") min_turn_radius_m = d();
+  else if (key == "arcs_per_side") arcs_per_side = static_cast<int>(param::to_int(key, value));
+  else if (key == "turn_in_place") turn_in_place = param::to_bool(key, value);
+  else if (key == "turn_in_place_step_deg") turn_in_place_step_deg = d();
+  else if (key == "turn_in_place_cost_m_per_rad") turn_in_place_cost_m_per_rad = d();
+  else if (key == "arc_cost_factor") arc_cost_factor = d();
+  else if (key == "max_slope_deg") max_slope_deg = d();
+  else if (key == "slope_window_m") slope_window_m = d();
+  else if (key == "w_slope") w_slope = d();
+  else if (key == "w_roughness") w_roughness = d();
+  else if (key == "roughness_ref_m") roughness_ref_m = d();
+  else if (key == "collision_margin_m") collision_margin_m = d();
+  else if (key == "collision_step_m") collision_step_m = d();
+  else if (key == "heuristic_resolution_m") heuristic_resolution_m = d();
+  else if (key == "heuristic_weight") heuristic_weight = d();
+  else if (key == "analytic_distance_m") analytic_distance_m = d();
+  else if (key == "analytic_interval") analytic_interval = static_cast<int>(param::to_int(key, value));
+  else if (key == "analytic_allow_reverse") analytic_allow_reverse = param::to_bool(key, value);
+  else if (key == "goal_tolerance_m") goal_tolerance_m = d();
+  else if (key == "max_expansions") max_expansions = static_cast<int>(param::to_int(key, value));
+  else if (key == "path_spacing_m") path_spacing_m = d();
+  else
+    param::unknown("hybrid_astar", key,
+                   "heading_bins, xy_resolution_m, step_m, min_turn_radius_m, arcs_per_side, turn_in_place, "
+                   "turn_in_place_step_deg, turn_in_place_cost_m_per_rad, arc_cost_factor, max_slope_deg, "
+                   "slope_window_m, w_slope, w_roughness, roughness_ref_m, collision_margin_m, collision_step_m, "
+                   "heuristic_resolution_m, heuristic_weight, analytic_distance_m, analytic_interval, "
+                   "analytic_allow_reverse, goal_tolerance_m, max_expansions, path_spacing_m");
+}
+
+void HybridAStarConfig::validate() const {
+  const std::string p = "hybrid_astar.";
+  using param::require;
+  require(heading_bins >= 8 && heading_bins <= 720, p + "heading_bins", heading_bins, "must be in [8, 720]");
+  require(xy_resolution_m > 0, p + "xy_resolution_m", xy_resolution_m, "must be > 0");
+  require(step_m > 0, p + "step_m", step_m, "must be > 0");
+  require(step_m > xy_resolution_m, p + "step_m", step_m, "must exceed xy_resolution_m so a step leaves its bin");
+  require(min_turn_radius_m > 0, p + "min_turn_radius_m", min_turn_radius_m, "must be > 0");
+  require(arcs_per_side >= 0 && arcs_per_side <= 8, p + "arcs_per_side", arcs_per_side, "must be in [0, 8]");
+  require(turn_in_place_step_deg > 0 && turn_in_place_step_deg < 180, p + "turn_in_place_step_deg",
+          turn_in_place_step_deg, "must be in (0, 180)");
+  require(turn_in_place_cost_m_per_rad >= 0, p + "turn_in_place_cost_m_per_rad", turn_in_place_cost_m_per_rad,
+          "must be >= 0");
+  require(arc_cost_factor >= 0, p + "arc_cost_factor", arc_cost_factor, "must be >= 0");
+  require(max_slope_deg > 0 && max_slope_deg < 90, p + "max_slope_deg", max_slope_deg, "must be in (0, 90)");
+  require(slope_window_m > 0, p + "slope_window_m", slope_window_m, "must be > 0");
+  require(w_slope >= 0, p + "w_slope", w_slope, "must be >= 0");
+  require(w_roughness >= 0, p + "w_roughness", w_roughness, "must be >= 0");
+  require(roughness_ref_m > 0, p + "roughness_ref_m", roughness_ref_m, "must be > 0");
+  require(collision_margin_m >= 0, p + "collision_margin_m", collision_margin_m, "must be >= 0");
+  require(collision_step_m > 0, p + "collision_step_m", collision_step_m, "must be > 0");
+  require(heuristic_resolution_m > 0, p + "heuristic_resolution_m", heuristic_resolution_m, "must be > 0");
+  require(heuristic_weight >= 1, p + "heuristic_weight", heuristic_weight, "must be >= 1");
+  require(analytic_distance_m >= 0, p + "analytic_distance_m", analytic_distance_m, "must be >= 0");
+  require(analytic_interval >= 1, p + "analytic_interval", analytic_interval, "must be >= 1");
+  require(goal_tolerance_m > 0, p + "goal_tolerance_m", goal_tolerance_m, "must be > 0");
+  require(max_expansions >= 1, p + "max_expansions", max_expansions, "must be >= 1");
+  require(path_spacing_m > 0, p + "path_spacing_m", path_spacing_m, "must be > 0");
+}
+
+FootprintCircles cover_footprint(double length, double width, int circles) {
+  FootprintCircles fc;
+  const double seg = length / circles;
+  for (int k = 0; k < circles; ++k) fc.offsets_m.push_back(-0.5 * length + seg * (k + 0.5));
+  fc.radius_m = std::hypot(0.5 * seg, 0.5 * width);
+  fc.inscribed_radius_m = 0.5 * std::min(length, width);
+  return fc;
+}
+
+ReedsSheppSamples reeds_shepp_samples(const Pose2& from, const Pose2& to, double radius, double step) {
+  return ReedsSheppSampler(radius).sample(from, to, step);
+}
+
+HybridAStar::HybridAStar(const RobotSpec& robot, HybridAStarConfig cfg)
+    : robot_(robot), cfg_(std::move(cfg)), circles_(cover_footprint(robot.body_length, robot.body_width)) {
+  cfg_.validate();
+}
+
+HybridAStar::~HybridAStar() = default;
+
+GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, double goal_x, double goal_y) {
+  stats_ = {};
+  GlobalPlanResult res;
+  res.path.spacing = cfg_.path_spacing_m;
+  const auto& geo = map.geometry();
+  auto fail = [&](PlanStatus s, const std::string& msg) {
+    res.status = s;
+    res.message = msg;
+    return res;
+  };
+  auto fmt = [](double x, double y) {
+    std::ostringstream s;
+    s << "(" << x << ", " << y << ")";
+    return s.str();
+  };
+  if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.yaw) || !map.contains(start.x, start.y))
+    return fail(PlanStatus::kInfeasibleStart, "start " + fmt(start.x, start.y) + " is off the map");
+  if (!std::isfinite(goal_x) || !std::isfinite(goal_y) || !map.contains(goal_x, goal_y))
+    return fail(PlanStatus::kInfeasibleStart, "goal " + fmt(goal_x, goal_y) + " is off the map");
+
+  const Layers L = build_layers(map, cfg_);
+  const double res_m = L.res;
+  const double clear_need = circles_.radius_m + cfg_.collision_margin_m + res_m * M_SQRT1_2;
+  auto dist_at = [&](double x, double y) {
+    const int i = std::clamp(geo.nearest_i(x), 0, L.nx - 1), j = std::clamp(geo.nearest_j(y), 0, L.ny - 1);
+    return static_cast<double>(L.dist[L.idx(i, j)]);
+  };
+  auto pose_free = [&](const Pose2& p) {
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    for (double o : circles_.offsets_m) {
+      const double x = p.x + o * c, y = p.y + o * s;
+      if (!map.contains(x, y) || dist_at(x, y) < clear_need) return false;
+    }
+    return true;
+  };
+  // Terrain cost of driving ds [m] past (x, y).
+  auto step_cost = [&](double x, double y, double ds) {
+    const int i = std::clamp(geo.nearest_i(x), 0, L.nx - 1), j = std::clamp(geo.nearest_j(y), 0, L.ny - 1);
+    const double sl = L.slope_deg[L.idx(i, j)] / cfg_.max_slope_deg;
+    return ds * (1.0 + cfg_.w_slope * sl * sl + cfg_.w_roughness * L.roughness[L.idx(i, j)] / cfg_.roughness_ref_m);
+  };
+
+  if (!pose_free(start))
+    return fail(PlanStatus::kInfeasibleStart, "start " + fmt(start.x, start.y) +
+                                                  ": the footprint overlaps an obstacle or ground steeper than "
+                                                  "hybrid_astar.max_slope_deg");
+  if (dist_at(goal_x, goal_y) < circles_.inscribed_radius_m)
+    return fail(PlanStatus::kInfeasibleStart, "goal " + fmt(goal_x, goal_y) +
+                                                  " is within the robot's half width of an obstacle or of ground "
+                                                  "steeper than hybrid_astar.max_slope_deg");
+
+  const GridHeuristic H = build_heuristic(L, geo, cfg_, circles_.inscribed_radius_m, goal_x, goal_y);
+  const double slack = H.cell * std::sqrt(2.0);
+  auto heuristic = [&](double x, double y) {
+    const int i = std::clamp(geo.nearest_i(x), 0, L.nx - 1) / H.f, j = std::clamp(geo.nearest_j(y), 0, L.ny - 1) / H.f;
+    const double dg = H.d[static_cast<std::size_t>(j) * H.cx + i];
+    const double e = std::hypot(goal_x - x, goal_y - y);
+    return cfg_.heuristic_weight * std::max(e, dg / kOctileOverEuclid - slack);
+  };
+  if (!std::isfinite(heuristic(start.x, start.y)))
+    return fail(PlanStatus::kNoSolution,
+                "the goal is not connected to the start through ground the robot's centre can cross");
+
+  // Motion set: straight, arcs to both sides, turns on the spot.
+  std::vector<Motion> motions;
+  motions.push_back({0.0, 0.0});
+  for (int k = 1; k <= cfg_.arcs_per_side; ++k) {
+    const double kappa = static_cast<double>(k) / cfg_.arcs_per_side / cfg_.min_turn_radius_m;
+    motions.push_back({kappa, 0.0});
+    motions.push_back({-kappa, 0.0});
+  }
+  if (cfg_.turn_in_place) {
+    const double a = cfg_.turn_in_place_step_deg * M_PI / 180.0;
+    motions.push_back({0.0, a});
+    motions.push_back({0.0, -a});
+  }
+
+  const int nbx = static_cast<int>(std::floor(geo.size_x() / cfg_.xy_resolution_m)) + 1;
+  const int nby = static_cast<int>(std::floor(geo.size_y() / cfg_.xy_resolution_m)) + 1;
+  const int nbh = cfg_.heading_bins;
+  auto bin_of = [&](const Pose2& p) -> std::size_t {
+    const int bx = std::clamp(static_cast<int>(std::floor((p.x - geo.origin_x) / cfg_.xy_resolution_m)), 0, nbx - 1);
+    const int by = std::clamp(static_cast<int>(std::floor((p.y - geo.origin_y) / cfg_.xy_resolution_m)), 0, nby - 1);
+    double a = std::fmod(p.yaw, kTwoPi);
+    if (a < 0) a += kTwoPi;
+    const int bh = std::min(nbh - 1, static_cast<int>(std::floor(a / kTwoPi * nbh)));
+    return (static_cast<std::size_t>(by) * nbx + bx) * nbh + bh;
+  };
+  std::vector<std::int32_t> bin_node(static_cast<std::size_t>(nbx) * nby * nbh, -1);
+  std::vector<Node> nodes;
+  nodes.reserve(1 << 16);
+  using Item = std::pair<double, int>;  // (f, node id): ties pop the older node first
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  nodes.push_back({start.x, start.y, wrap_angle(start.yaw), 0.0, -1, -1, false});
+  bin_node[bin_of(start)] = 0;
+  open.push({heuristic(start.x, start.y), 0});
+
+  ReedsSheppSampler rs(cfg_.min_turn_radius_m);
+  std::vector<Pose2> roll;
+  int goal_node = -1;
+  std::vector<Pose2> tail;  // analytic expansion or final approach, after goal_node
+  double best_tail_cost = kInf;
+
+  while (!open.empty() && stats_.expansions < cfg_.max_expansions) {
+    const int id = open.top().second;
+    open.pop();
+    if (nodes[id].closed) continue;
+    const Pose2 np{nodes[id].x, nodes[id].y, nodes[id].yaw};
+    if (bin_node[bin_of(np)] != id) continue;  // replaced by a cheaper node of the same bin
+    nodes[id].closed = true;
+    ++stats_.expansions;
+    const double dgoal = std::hypot(goal_x - np.x, goal_y - np.y);
+    if (dgoal <= cfg_.goal_tolerance_m) {
+      goal_node = id;
+      // Close the last gap with a straight segment where it is free.
+      Motion straight;
+      const double bearing = std::atan2(goal_y - np.y, goal_x - np.x);
+      std::vector<Pose2> seg;
+      if (dgoal > 1e-9) {
+        const Pose2 from{np.x, np.y, bearing};
+        roll_out(from, straight, dgoal, cfg_.collision_step_m, seg);
+        bool ok = true;
+        for (const auto& q : seg) ok = ok && pose_free(q);
+        if (ok) tail = seg;
+      }
+      break;
+    }
+    if (dgoal <= cfg_.analytic_distance_m && (stats_.expansions - 1) % cfg_.analytic_interval == 0) {
+      const double bearing = std::atan2(goal_y - np.y, goal_x - np.x);
+      for (double off : cfg_.analytic_heading_offsets_deg) {
+        const Pose2 goal{goal_x, goal_y, wrap_angle(bearing + off * M_PI / 180.0)};
+        ReedsSheppSamples c = rs.sample(np, goal, cfg_.collision_step_m);
+        if (c.reverse_m > 1e-9 && !cfg_.analytic_allow_reverse) continue;
+        bool ok = true;
+        double cost = 0.0;
+        for (std::size_t q = 1; q < c.poses.size() && ok; ++q) {
+          ok = pose_free(c.poses[q]);
+          cost += step_cost(c.poses[q].x, c.poses[q].y,
+                            std::hypot(c.poses[q].x - c.poses[q - 1].x, c.poses[q].y - c.poses[q - 1].y));
+        }
+        if (ok && cost < best_tail_cost) {
+          best_tail_cost = cost;
+          tail.assign(c.poses.begin() + 1, c.poses.end());
+        }
+      }
+      if (std::isfinite(best_tail_cost)) {
+        goal_node = id;
+        stats_.analytic = true;
+        break;
+      }
+    }
+    for (std::size_t m = 0; m < motions.size(); ++m) {
+      const Motion& mo = motions[m];
+      roll_out(np, mo, cfg_.step_m, cfg_.collision_step_m, roll);
+      bool ok = true;
+      double cost = 0.0;
+      Pose2 prev = np;
+      for (const auto& q : roll) {
+        if (!pose_free(q)) {
+          ok = false;
+          break;
+        }
+        if (mo.spot == 0.0) {
+          const double ds = std::hypot(q.x - prev.x, q.y - prev.y);
+          cost += step_cost(q.x, q.y, ds) + ds * cfg_.arc_cost_factor * std::abs(mo.curvature) * cfg_.min_turn_radius_m;
+        }
+        prev = q;
+      }
+      if (!ok) continue;
+      if (mo.spot != 0.0) cost = std::abs(mo.spot) * cfg_.turn_in_place_cost_m_per_rad;
+      const Pose2& e = roll.back();
+      const std::size_t b = bin_of(e);
+      const double g = nodes[id].g + cost;
+      const int other = bin_node[b];
+      if (other >= 0 && (nodes[other].closed || nodes[other].g <= g)) continue;
+      const int nid = static_cast<int>(nodes.size());
+      nodes.push_back({e.x, e.y, e.yaw, g, id, static_cast<int>(m), false});
+      bin_node[b] = nid;
+      open.push({g + heuristic(e.x, e.y), nid});
+    }
+  }
+  if (goal_node < 0) {
+    std::ostringstream s;
+    s << (open.empty() ? "search space exhausted" : "hybrid_astar.max_expansions reached") << " after "
+      << stats_.expansions << " expansions";
+    return fail(PlanStatus::kNoSolution, s.str());
+  }
+  // Rebuild the poses by rolling each node's motion out from its parent again.
+  std::vector<int> chain;
+  for (int c = goal_node; c >= 0; c = nodes[c].parent) chain.push_back(c);
+  std::reverse(chain.begin(), chain.end());
+  std::vector<Pose2> pts{{start.x, start.y, wrap_angle(start.yaw)}};
+  for (std::size_t k = 1; k < chain.size(); ++k) {
+    const Node& par = nodes[nodes[chain[k]].parent];
+    roll_out({par.x, par.y, par.yaw}, motions[nodes[chain[k]].motion], cfg_.step_m, cfg_.collision_step_m, roll);
+    pts.insert(pts.end(), roll.begin(), roll.end());
+  }
+  pts.insert(pts.end(), tail.begin(), tail.end());
+  stats_.cost = nodes[goal_node].g + (std::isfinite(best_tail_cost) ? best_tail_cost : 0.0);
+  res.path = resample_path(pts, cfg_.path_spacing_m);
+  res.status = PlanStatus::kOk;
+  return res;
+}
+
+}  // namespace capbench

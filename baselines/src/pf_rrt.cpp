@@ -1,0 +1,242 @@
+#include "capbench/baselines/pf_rrt.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ompl/base/OptimizationObjective.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/StateSampler.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <sstream>
+
+#include "capbench/baselines/global_sources.hpp"
+#include "capbench/worlds/rng.hpp"
+#include "param_util.hpp"
+
+namespace capbench {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+// Uniform samples in the map's rectangle from our own generator (see pf_rrt.hpp).
+class SeededPlaneSampler final : public ob::StateSampler {
+ public:
+  SeededPlaneSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), gen_(seed) {
+    const auto& b = space->as<ob::RealVectorStateSpace>()->getBounds();
+    lo_[0] = b.low[0];
+    lo_[1] = b.low[1];
+    hi_[0] = b.high[0];
+    hi_[1] = b.high[1];
+  }
+  void sampleUniform(ob::State* state) override {
+    auto* s = state->as<ob::RealVectorStateSpace::StateType>();
+    s->values[0] = gen_.uniform(lo_[0], hi_[0]);
+    s->values[1] = gen_.uniform(lo_[1], hi_[1]);
+  }
+  void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
+    const auto* n = near->as<ob::RealVectorStateSpace::StateType>();
+    auto* s = state->as<ob::RealVectorStateSpace::StateType>();
+    for (int k = 0; k < 2; ++k)
+      s->values[k] = std::clamp(gen_.uniform(n->values[k] - distance, n->values[k] + distance), lo_[k], hi_[k]);
+  }
+  void sampleGaussian(ob::State* state, const ob::State* mean, double stddev) override {
+    const auto* m = mean->as<ob::RealVectorStateSpace::StateType>();
+    auto* s = state->as<ob::RealVectorStateSpace::StateType>();
+    for (int k = 0; k < 2; ++k) s->values[k] = std::clamp(gen_.normal(m->values[k], stddev), lo_[k], hi_[k]);
+  }
+
+ private:
+  Rng gen_;
+  double lo_[2], hi_[2];
+};
+
+// RRT* whose goal-bias coin is seeded by us (rng_ is a protected member).
+class SeededRRTstar final : public og::RRTstar {
+ public:
+  SeededRRTstar(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::RRTstar(si) { rng_.setLocalSeed(seed); }
+};
+
+// PUTN's edge cost with tau cached per map sample: tau is a property of the grid
+// sample a node rounds to, exactly as PUTN rounds its fit centre to a voxel.
+class PutnObjective final : public ob::OptimizationObjective {
+ public:
+  PutnObjective(const ob::SpaceInformationPtr& si, const TerrainMap& map, const TraversabilityConfig& cfg)
+      : ob::OptimizationObjective(si), map_(map), cfg_(cfg) {
+    description_ = "PUTN traversability edge cost";
+    tau_.assign(static_cast<std::size_t>(map.geometry().nx) * map.geometry().ny, -1.0f);
+  }
+  ob::Cost stateCost(const ob::State*) const override { return identityCost(); }
+  ob::Cost motionCost(const ob::State* a, const ob::State* b) const override {
+    return ob::Cost(putn_edge_cost(si_->distance(a, b), tau(a), tau(b)));
+  }
+  double tau(const ob::State* st) const {
+    const auto* s = st->as<ob::RealVectorStateSpace::StateType>();
+    return tau_at(s->values[0], s->values[1]);
+  }
+  double tau_at(double x, double y) const {
+    const auto& g = map_.geometry();
+    const int i = std::clamp(g.nearest_i(x), 0, g.nx - 1), j = std::clamp(g.nearest_j(y), 0, g.ny - 1);
+    float& t = tau_[static_cast<std::size_t>(j) * g.nx + i];
+    if (t < 0) t = static_cast<float>(putn_traversability(map_, g.x_of(i), g.y_of(j), cfg_).tau);
+    return t;
+  }
+
+ private:
+  const TerrainMap& map_;
+  const TraversabilityConfig& cfg_;
+  mutable std::vector<float> tau_;
+};
+
+}  // namespace
+
+void PfRrtConfig::set(const std::string& key, const std::string& value) {
+  static const std::string nested = "traversability.";
+  if (key.rfind(nested, 0) == 0) {
+    traversability.set(key.substr(nested.size()), value);
+    return;
+  }
+  auto d = [&] { return param::to_double(key, value); };
+  if (key == "steer_m") steer_m = d();
+  else if (key == "goal_bias") goal_bias = d();
+  else if (key == "iterations") iterations = static_cast<int>(param::to_int(key, value));
+  else if (key == "stop_at_first_solution") stop_at_first_solution = param::to_bool(key, value);
+  else if (key == "rewire_factor") rewire_factor = d();
+  else if (key == "goal_tolerance_m") goal_tolerance_m = d();
+  else if (key == "clearance_margin_m") clearance_margin_m = d();
+  else if (key == "check_resolution_m") check_resolution_m = d();
+  else if (key == "path_spacing_m") path_spacing_m = d();
+  else
+    param::unknown("pf_rrt", key,
+                   "steer_m, goal_bias, iterations, stop_at_first_solution, rewire_factor, goal_tolerance_m, "
+                   "clearance_margin_m, check_resolution_m, path_spacing_m, traversability.<key>");
+}
+
+void PfRrtConfig::validate() const {
+  const std::string p = "pf_rrt.";
+  using param::require;
+  require(steer_m > 0, p + "steer_m", steer_m, "must be > 0");
+  require(goal_bias >= 0 && goal_bias <= 1, p + "goal_bias", goal_bias, "must be in [0, 1]");
+  require(iterations >= 1, p + "iterations", iterations, "must be >= 1");
+  require(rewire_factor >= 1, p + "rewire_factor", rewire_factor, "must be >= 1");
+  require(goal_tolerance_m > 0, p + "goal_tolerance_m", goal_tolerance_m, "must be > 0");
+  require(clearance_margin_m >= 0, p + "clearance_margin_m", clearance_margin_m, "must be >= 0");
+  require(check_resolution_m > 0, p + "check_resolution_m", check_resolution_m, "must be > 0");
+  require(path_spacing_m > 0, p + "path_spacing_m", path_spacing_m, "must be > 0");
+  traversability.validate(p + "traversability");
+}
+
+PfRrtStar::PfRrtStar(const RobotSpec& robot, PfRrtConfig cfg, std::uint64_t seed)
+    : cfg_(std::move(cfg)), seed_(seed), robot_radius_(0.5 * std::hypot(robot.body_length, robot.body_width)) {
+  cfg_.validate();
+  // OMPL prints progress on stdout, which would corrupt the CLI's JSON; its log level
+  // is process-wide, and errors still get through.
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+}
+
+GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, double goal_x, double goal_y) {
+  stats_ = {};
+  GlobalPlanResult res;
+  res.path.spacing = cfg_.path_spacing_m;
+  const auto& geo = map.geometry();
+  const double need = robot_radius_ + cfg_.clearance_margin_m;
+  auto valid_xy = [&map, need](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && map.contains(x, y) && map.clearance(x, y) > need;
+  };
+  auto where = [](const char* what, double x, double y) {
+    std::ostringstream s;
+    s << what << " (" << x << ", " << y << ")";
+    return s.str();
+  };
+  for (int k = 0; k < 2; ++k) {
+    const double x = k ? goal_x : start.x, y = k ? goal_y : start.y;
+    if (!valid_xy(x, y)) {
+      res.status = PlanStatus::kInfeasibleStart;
+      res.message = where(k ? "goal" : "start", x, y) +
+                    (map.contains(x, y) ? " is closer to an obstacle than the robot radius plus pf_rrt.clearance_margin_m"
+                                        : " is off the map");
+      return res;
+    }
+  }
+
+  auto space = std::make_shared<ob::RealVectorStateSpace>(2);
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0, geo.origin_x);
+  bounds.setHigh(0, geo.x_max());
+  bounds.setLow(1, geo.origin_y);
+  bounds.setHigh(1, geo.y_max());
+  space->setBounds(bounds);
+  const std::uint64_t sampler_seed = Rng::mix(seed_, 0x73616d70ull);
+  space->setStateSamplerAllocator(
+      [sampler_seed](const ob::StateSpace* s) { return std::make_shared<SeededPlaneSampler>(s, sampler_seed); });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker([valid_xy](const ob::State* st) {
+    const auto* s = st->as<ob::RealVectorStateSpace::StateType>();
+    return valid_xy(s->values[0], s->values[1]);
+  });
+  si->setStateValidityCheckingResolution(cfg_.check_resolution_m / space->getMaximumExtent());
+  si->setup();
+
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<ob::RealVectorStateSpace> s0(space), s1(space);
+  s0[0] = start.x;
+  s0[1] = start.y;
+  s1[0] = goal_x;
+  s1[1] = goal_y;
+  pdef->setStartAndGoalStates(s0, s1, cfg_.goal_tolerance_m);
+  auto objective = std::make_shared<PutnObjective>(si, map, cfg_.traversability);
+  pdef->setOptimizationObjective(objective);
+
+  auto planner = std::make_shared<SeededRRTstar>(si, static_cast<std::uint32_t>(Rng::mix(seed_, 0x676f616cull)));
+  planner->setRange(cfg_.steer_m);
+  planner->setGoalBias(cfg_.goal_bias);
+  planner->setRewireFactor(cfg_.rewire_factor);
+  planner->setKNearest(true);
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+
+  const unsigned budget = static_cast<unsigned>(cfg_.iterations);
+  const bool first_only = cfg_.stop_at_first_solution;
+  int first_it = -1;
+  const ob::PlannerTerminationCondition ptc([&]() {
+    const unsigned it = planner->numIterations();
+    if (first_it < 0 && std::isfinite(planner->bestCost().value())) first_it = static_cast<int>(it);
+    return it >= budget || (first_only && first_it >= 0);
+  });
+  const ob::PlannerStatus st = planner->solve(ptc);
+  stats_.iterations = planner->numIterations();
+  stats_.first_solution_iteration = first_it;
+  if (st != ob::PlannerStatus::EXACT_SOLUTION) {
+    res.status = PlanStatus::kNoSolution;
+    std::ostringstream s;
+    s << "no path to the goal within pf_rrt.iterations = " << cfg_.iterations << " (OMPL: " << st.asString() << ")";
+    res.message = s.str();
+    return res;
+  }
+  const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+  std::vector<Pose2> pts;
+  double cost = 0.0;
+  for (std::size_t k = 0; k < path->getStateCount(); ++k) {
+    const auto* s = path->getState(k)->as<ob::RealVectorStateSpace::StateType>();
+    pts.push_back({s->values[0], s->values[1], 0.0});
+    if (k > 0) cost += objective->motionCost(path->getState(k - 1), path->getState(k)).value();
+  }
+  // The tree ends within the goal tolerance; finish on the goal itself when that last
+  // bit is free, so every source's path ends at the same point.
+  const Pose2 last = pts.back();
+  if (std::hypot(goal_x - last.x, goal_y - last.y) > 1e-9 && si->checkMotion(path->getState(path->getStateCount() - 1), s1.get())) {
+    cost += objective->motionCost(path->getState(path->getStateCount() - 1), s1.get()).value();
+    pts.push_back({goal_x, goal_y, 0.0});
+  }
+  stats_.cost = cost;
+  res.path = resample_path(pts, cfg_.path_spacing_m);
+  res.status = PlanStatus::kOk;
+  return res;
+}
+
+}  // namespace capbench
