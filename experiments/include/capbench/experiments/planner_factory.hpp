@@ -17,7 +17,7 @@ struct LocalPlannerInstance {
   nlohmann::ordered_json config;  // the fully resolved config, for summary.json
 };
 
-// Known names: "cap". overrides: (KEY, VALUE) pairs with KEY prefixed by the planner
+// Known names: see local_planner_names(). overrides: (KEY, VALUE) pairs with KEY prefixed by the planner
 // name ("cap.w_capsize", "cap.model" = contact | paper). Throws
 // InputError("<cli>", "--planner", ...) for an unknown name and
 // InputError("<cli>", KEY, ...) for an unknown key or a bad value.
