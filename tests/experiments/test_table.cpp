@@ -1,0 +1,158 @@
+// Table I and the regression gate on synthetic episode rows with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "capbench/experiments/compare.hpp"
+#include "capbench/experiments/table.hpp"
+#include "capbench/worlds/error.hpp"
+
+namespace capbench {
+namespace {
+
+EpisodeRow row(const std::string& global, const std::string& planner, int rep, bool success, double upsilon, double t) {
+  EpisodeRow r;
+  r.world = "hilliness";
+  r.task = "default";
+  r.global = r.global_source = global;
+  r.planner = r.local_planner = planner;
+  r.repetition = rep;
+  r.id = r.world + "__" + r.task + "__" + global + "__" + planner + "__r0" + std::to_string(rep);
+  r.success = success;
+  r.status = success ? "reached" : "tipped_over";
+  r.upsilon = upsilon;
+  if (success) r.time_s = t;
+  return r;
+}
+
+// Three planners x two sources; "teb" never succeeds with the target only.
+std::vector<EpisodeRow> synthetic() {
+  std::vector<EpisodeRow> rows;
+  for (int k = 0; k < 5; ++k) {
+    rows.push_back(row("hybrid_astar", "cap", k, true, 0.70 + 0.01 * k, 17.0 + 0.1 * k));
+    rows.push_back(row("hybrid_astar", "teb", k, true, 0.95 + 0.01 * k, 15.5 + 0.1 * k));
+    rows.push_back(row("hybrid_astar", "putn", k, k != 2, 0.90, 19.0));
+    rows.push_back(row("none", "cap", k, k < 4, 0.85, 19.5));
+    rows.push_back(row("none", "teb", k, false, 1.4, 0.0));
+    rows.push_back(row("none", "putn", k, false, 1.3, 0.0));
+  }
+  return rows;
+}
+
+TEST(Table, SampleStatsMeanStdAndBootstrapInterval) {
+  const std::vector<double> x = {1.0, 2.0, 3.0, 4.0, 5.0};
+  const SampleStats s = sample_stats(x, 7);
+  EXPECT_EQ(s.n, 5);
+  EXPECT_DOUBLE_EQ(s.mean, 3.0);
+  EXPECT_NEAR(s.std, std::sqrt(2.5), 1e-12);
+  EXPECT_LT(s.ci_lo, s.mean);
+  EXPECT_GT(s.ci_hi, s.mean);
+  EXPECT_GE(s.ci_lo, 1.0);
+  EXPECT_LE(s.ci_hi, 5.0);
+  // The standard error is sqrt(2/5) ~ 0.63: a 95 % interval spans roughly +-1.2.
+  EXPECT_GT(s.ci_hi - s.ci_lo, 1.5);
+  EXPECT_LT(s.ci_hi - s.ci_lo, 3.5);
+  const SampleStats again = sample_stats(x, 7);
+  EXPECT_EQ(again.ci_lo, s.ci_lo);
+  EXPECT_EQ(again.ci_hi, s.ci_hi);
+  const SampleStats one = sample_stats({2.5}, 1);
+  EXPECT_EQ(one.std, 0.0);
+  EXPECT_EQ(one.ci_lo, 2.5);
+  EXPECT_EQ(one.ci_hi, 2.5);
+  EXPECT_EQ(sample_stats({}, 1).n, 0);
+}
+
+TEST(Table, CellsAverageSuccessfulRepetitionsOnly) {
+  const ResultTable t = build_table(synthetic());
+  const Cell* putn = t.cell("hilliness", "default", "hybrid_astar", "putn");
+  ASSERT_NE(putn, nullptr);
+  EXPECT_EQ(putn->episodes, 5);
+  EXPECT_EQ(putn->successes, 4);
+  EXPECT_DOUBLE_EQ(putn->success_rate(), 0.8);
+  EXPECT_EQ(putn->upsilon.n, 4);
+  const Cell* cap = t.cell("hilliness", "default", "hybrid_astar", "cap");
+  EXPECT_NEAR(cap->upsilon.mean, 0.72, 1e-12);
+  EXPECT_NEAR(cap->time.mean, 17.2, 1e-12);
+  const Cell* teb_none = t.cell("hilliness", "default", "none", "teb");
+  EXPECT_EQ(teb_none->successes, 0);
+  EXPECT_EQ(teb_none->upsilon.n, 0);
+  EXPECT_EQ(teb_none->statuses.at("tipped_over"), 5);
+}
+
+TEST(Table, MarkdownHasPaperLabelsFailAndBoldBest) {
+  const std::string md = format_table(build_table(synthetic()), TableFormat::kMarkdown, false);
+  EXPECT_NE(md.find("| CAP (Ours) | **0.720** | 17.20 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Teb-Planner | 0.970 | **15.70** | Fail | Fail |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Hybrid A* Upsilon [rad]"), std::string::npos);
+  EXPECT_NE(md.find("Target-Only T [s]"), std::string::npos);
+  EXPECT_NE(md.find("| PUTN |"), std::string::npos);
+  // Statistics table: success counts and intervals.
+  EXPECT_NE(md.find("4/5 (80%)"), std::string::npos) << md;
+  EXPECT_NE(md.find("0.720 +- 0.016 ["), std::string::npos) << md;
+  const std::string with_paper = format_table(build_table(synthetic()), TableFormat::kMarkdown, true);
+  EXPECT_NE(with_paper.find("**0.720** (0.746)"), std::string::npos) << with_paper;
+  EXPECT_NE(with_paper.find("Fail (Fail)"), std::string::npos);
+}
+
+TEST(Table, LatexAndCsv) {
+  const ResultTable t = build_table(synthetic());
+  const std::string tex = format_table(t, TableFormat::kLatex, false);
+  EXPECT_NE(tex.find("\\begin{tabular}{c|cc||cc}"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("\\multicolumn{2}{c}{Fail}"), std::string::npos);
+  EXPECT_NE(tex.find("\\textbf{0.720}"), std::string::npos);
+  const std::string csv = format_table(t, TableFormat::kCsv, true);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "world,task,global,global_source,planner,local_planner,episodes,successes,success_rate,upsilon_mean_rad,"
+            "upsilon_std_rad,upsilon_ci_lo_rad,upsilon_ci_hi_rad,time_mean_s,time_std_s,time_ci_lo_s,time_ci_hi_s,"
+            "paper_upsilon_rad,paper_time_s");
+  EXPECT_NE(csv.find("hilliness,default,hybrid_astar,hybrid_astar,cap,cap,5,5,1.000,0.7200,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",0.746,17.36\n"), std::string::npos);
+  EXPECT_THROW(parse_table_format("html"), InputError);
+}
+
+TEST(Table, PaperNumbers) {
+  const auto v = paper_value("putn", "pf_rrt");
+  ASSERT_TRUE(v && *v);
+  EXPECT_DOUBLE_EQ((*v)->first, 1.005);
+  EXPECT_DOUBLE_EQ((*v)->second, 27.38);
+  const auto fail = paper_value("uneven", "none");
+  ASSERT_TRUE(fail);
+  EXPECT_FALSE(*fail);
+  EXPECT_FALSE(paper_value("cap_nocap", "none"));
+}
+
+TEST(Compare, FlagsSuccessDropsAndGrowthBeyondTolerance) {
+  const ResultTable ref = build_table(synthetic());
+  CompareTolerance tol;
+  EXPECT_FALSE(any_regression(compare_tables(ref, ref, tol)));
+
+  auto rows = synthetic();
+  for (auto& r : rows) {
+    if (r.planner == "cap" && r.global == "hybrid_astar") *r.upsilon *= 1.04;  // inside 5 %
+    if (r.planner == "teb" && r.global == "hybrid_astar") *r.time_s += 2.0;    // ~13 % slower
+    if (r.planner == "cap" && r.global == "none" && r.repetition == 0) r.success = false;
+  }
+  const auto cmp = compare_tables(build_table(rows), ref, tol);
+  ASSERT_TRUE(any_regression(cmp));
+  std::set<std::string> bad;
+  for (const auto& c : cmp)
+    if (c.verdict != "ok") bad.insert(c.cell);
+  EXPECT_EQ(bad, (std::set<std::string>{"hilliness/default/hybrid_astar/teb", "hilliness/default/none/cap"}));
+  tol.time_abs_s = 2.5;
+  tol.success_drop = 0.2;
+  EXPECT_FALSE(any_regression(compare_tables(build_table(rows), ref, tol)));
+
+  // A reference cell that the run lacks is a regression too.
+  std::vector<EpisodeRow> fewer;
+  for (const auto& r : synthetic())
+    if (r.planner != "putn") fewer.push_back(r);
+  const auto cmp2 = compare_tables(build_table(fewer), ref, CompareTolerance{});
+  EXPECT_TRUE(any_regression(cmp2));
+  CompareTolerance neg;
+  neg.relative = -0.1;
+  EXPECT_THROW(neg.validate(), InputError);
+}
+
+}  // namespace
+}  // namespace capbench
