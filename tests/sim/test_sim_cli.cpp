@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "run_cli.hpp"
-#include "temp_dir.hpp"
+#include "../support/run_cli.hpp"
+#include "../support/temp_dir.hpp"
 
 namespace capbench::testing {
 namespace {

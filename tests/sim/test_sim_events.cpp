@@ -5,7 +5,7 @@
 
 #include "capbench/worlds/error.hpp"
 #include "sim_test_util.hpp"
-#include "temp_dir.hpp"
+#include "../support/temp_dir.hpp"
 
 namespace capbench::testing {
 namespace {

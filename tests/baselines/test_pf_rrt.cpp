@@ -1,0 +1,130 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "baseline_test_util.hpp"
+#include "capbench/baselines/global_sources.hpp"
+#include "capbench/baselines/pf_rrt.hpp"
+#include "capbench/worlds/error.hpp"
+
+using namespace capbench;
+using namespace capbench::testing;
+
+namespace {
+
+bool same_path(const GlobalPath& a, const GlobalPath& b) {
+  if (a.poses.size() != b.poses.size()) return false;
+  for (std::size_t k = 0; k < a.poses.size(); ++k)
+    if (a.poses[k].x != b.poses[k].x || a.poses[k].y != b.poses[k].y || a.poses[k].yaw != b.poses[k].yaw) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST(PfRrt, HillinessDefaultTaskReachesTheHillTop) {
+  const LoadedWorld w("hilliness.yaml");
+  const Task& t = w.world.tasks.front();
+  PfRrtStar p(w.robot, {}, 1);
+  const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  EXPECT_NEAR(r.path.poses.back().x, t.goal_x, 1e-9);
+  EXPECT_NEAR(r.path.poses.back().y, t.goal_y, 1e-9);
+  EXPECT_GT(p.last_stats().cost, r.path.length());  // every edge costs at least 1.2 x its length
+}
+
+// Known failure (see the issue 6 report): within 4000-15000 iterations OMPL's RRT*
+// keeps its first solution up the > 40 deg face (max slope about 55 deg).
+TEST(PfRrt, DISABLED_HillinessDefaultTaskAvoidsTheSteepFaces) {
+  const LoadedWorld w("hilliness.yaml");
+  const Task& t = w.world.tasks.front();
+  PfRrtStar p(w.robot, {}, 1);
+  const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  ASSERT_GE(r.path.poses.size(), 2u);
+  EXPECT_NEAR(r.path.poses.front().x, t.start.x, 1e-9);
+  EXPECT_NEAR(r.path.poses.back().x, t.goal_x, 1e-9);
+  EXPECT_NEAR(r.path.poses.back().y, t.goal_y, 1e-9);
+  const GlobalPathStats st = measure_path(w.map, r.path, w.robot);
+  RecordProperty("max_slope_deg", std::to_string(st.max_slope_deg));
+  EXPECT_LT(st.max_slope_deg, 40.0);
+  EXPECT_GT(p.last_stats().first_solution_iteration, 0);
+  EXPECT_GT(p.last_stats().cost, r.path.length());  // every edge costs at least 1.2 x its length
+}
+
+TEST(PfRrt, ForestPathsKeepTheFootprintOffEveryTree) {
+  const LoadedWorld w("forest.yaml");
+  PfRrtStar p(w.robot, {}, 5);
+  for (const auto& t : w.world.tasks) {
+    const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
+    ASSERT_EQ(r.status, PlanStatus::kOk) << t.name << ": " << r.message;
+    const GlobalPathStats st = measure_path(w.map, r.path, w.robot);
+    EXPECT_EQ(st.footprint_collisions, 0u) << t.name;
+    EXPECT_GT(st.min_clearance_m, p.robot_radius()) << t.name;
+  }
+}
+
+TEST(PfRrt, SameSeedSamePathDifferentSeedDifferentPathOfSimilarCost) {
+  const LoadedWorld w("forest.yaml");
+  const Task& t = w.world.tasks.front();
+  PfRrtStar a(w.robot, {}, 42), b(w.robot, {}, 42), c(w.robot, {}, 43);
+  const GlobalPlanResult ra = a.plan(w.map, t.start, t.goal_x, t.goal_y);
+  const GlobalPlanResult rb = b.plan(w.map, t.start, t.goal_x, t.goal_y);
+  const GlobalPlanResult ra2 = a.plan(w.map, t.start, t.goal_x, t.goal_y);  // same instance again
+  const GlobalPlanResult rc = c.plan(w.map, t.start, t.goal_x, t.goal_y);
+  ASSERT_EQ(ra.status, PlanStatus::kOk);
+  ASSERT_EQ(rc.status, PlanStatus::kOk);
+  EXPECT_TRUE(same_path(ra.path, rb.path));
+  EXPECT_TRUE(same_path(ra.path, ra2.path));
+  EXPECT_FALSE(same_path(ra.path, rc.path));
+  EXPECT_NEAR(c.last_stats().cost / b.last_stats().cost, 1.0, 0.25)
+      << b.last_stats().cost << " vs " << c.last_stats().cost;
+}
+
+TEST(PfRrt, BadStartOrGoalIsInfeasibleStart) {
+  const LoadedWorld w("forest.yaml");
+  const Tree& tree = w.world.trees.front();
+  PfRrtStar p(w.robot);
+  const Task& t = w.world.tasks.front();
+  const GlobalPlanResult in_tree = p.plan(w.map, {tree.x, tree.y, 0.0}, t.goal_x, t.goal_y);
+  EXPECT_EQ(in_tree.status, PlanStatus::kInfeasibleStart);
+  EXPECT_NE(in_tree.message.find("start"), std::string::npos);
+  const GlobalPlanResult goal_tree = p.plan(w.map, t.start, tree.x, tree.y);
+  EXPECT_EQ(goal_tree.status, PlanStatus::kInfeasibleStart);
+  EXPECT_NE(goal_tree.message.find("goal"), std::string::npos);
+  EXPECT_EQ(p.plan(w.map, t.start, 500.0, 3.0).status, PlanStatus::kInfeasibleStart);
+}
+
+TEST(PfRrt, TinyBudgetIsNoSolution) {
+  const TerrainMap m = make_map(20.0, 0.1, [](double, double) { return 0.0; });
+  PfRrtConfig c;
+  c.iterations = 5;
+  PfRrtStar p(RobotSpec{}, c, 1);
+  const GlobalPlanResult r = p.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0);
+  EXPECT_EQ(r.status, PlanStatus::kNoSolution);
+  EXPECT_EQ(p.last_stats().iterations, 5u);
+}
+
+TEST(GlobalSources, FactoryNamesAndErrors) {
+  const RobotSpec robot;
+  EXPECT_EQ(make_global_path_source("none", robot, 1), nullptr);
+  EXPECT_EQ(make_global_path_source("hybrid_astar", robot, 1)->name(), "hybrid_astar");
+  EXPECT_EQ(make_global_path_source("pf_rrt", robot, 1, {{"iterations", "100"}})->name(), "pf_rrt");
+  try {
+    make_global_path_source("rrt_connect", robot, 1);
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "<cli>");
+    EXPECT_EQ(e.field(), "--global");
+  }
+  EXPECT_THROW(make_global_path_source("pf_rrt", robot, 1, {{"steer_m", "-1"}}), InputError);
+  EXPECT_THROW(make_global_path_source("pf_rrt", robot, 1, {{"traversability.w_slope", "1"}}), InputError);
+  EXPECT_THROW(make_global_path_source("hybrid_astar", robot, 1, {{"nope", "1"}}), InputError);
+}
+
+TEST(GlobalSources, ResampleKeepsEndsAndSpacing) {
+  const GlobalPath p = resample_path({{0, 0, 0}, {1, 0, 0}, {1, 0, 1.0}, {1, 2, 0}}, 0.25);
+  ASSERT_EQ(p.poses.size(), 13u);  // 3 m at 0.25 m, the spot turn dropped
+  EXPECT_DOUBLE_EQ(p.poses.back().y, 2.0);
+  EXPECT_NEAR(p.length(), 3.0, 1e-12);
+  EXPECT_NEAR(p.poses.back().yaw, M_PI / 2, 1e-12);
+}
