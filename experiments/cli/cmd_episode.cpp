@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 
+#include "capbench/baselines/global_sources.hpp"
 #include "capbench/experiments/cli.hpp"
 #include "capbench/experiments/episode.hpp"
 #include "capbench/experiments/episode_output.hpp"
@@ -29,13 +30,10 @@ struct EpisodeArgs {
 };
 
 void run_episode_command(const EpisodeArgs& a) {
-  if (a.global != "none") {
-    if (a.global == "hybrid_astar" || a.global == "pf_rrt")
-      throw InputError("<cli>", "--global", "'" + a.global + "' is not available yet (only 'none')");
-    throw InputError("<cli>", "--global", "unknown global path source '" + a.global + "' (known: none)");
-  }
   const World world = load_world(a.world);
   const RobotSpec robot = load_robot(world.robot_file);
+  // Validates the name before any work: an unknown source is bad input.
+  std::unique_ptr<GlobalPathSource> global_source = make_global_path_source(a.global, robot, a.seed);
 
   EpisodeTask task;
   if (!a.task.empty() && (!a.start.empty() || !a.goal.empty()))
@@ -77,6 +75,14 @@ void run_episode_command(const EpisodeArgs& a) {
   cfg.validate("<cli>");
   LocalPlannerInstance planner = make_local_planner(a.planner, robot, planner_settings);
 
+  if (global_source) {
+    // Planned once, on the whole world as a prior map (trees burnt in), as the sweeps do.
+    const TerrainMap whole(world.mapped_heights());
+    const GlobalPlanResult g = global_source->plan(whole, task.start, task.goal_x, task.goal_y);
+    if (g.status != PlanStatus::kOk)
+      throw RunError("global path (" + a.global + "): " + to_string(g.status) + ": " + g.message);
+    task.global_path = std::make_shared<const GlobalPath>(g.path);
+  }
   const EpisodeResult r = run_episode(world, robot, task, *planner.planner, cfg);
 
   EpisodeProvenance p;
@@ -104,7 +110,7 @@ void add_episode_commands(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("episode", "Run one closed-loop navigation episode and print its summary JSON");
   cmd->add_option("WORLD", a->world, "World YAML file")->required();
   cmd->add_option("--planner", a->planner, "Local planner: cap")->capture_default_str();
-  cmd->add_option("--global", a->global, "Global path source: none (hybrid_astar, pf_rrt: not available yet)")
+  cmd->add_option("--global", a->global, "Global path source: none | hybrid_astar | pf_rrt")
       ->capture_default_str();
   cmd->add_option("--task", a->task, "Task of the world (default: its first)");
   cmd->add_option("--start", a->start, "Start pose x,y[,yaw] [m, m, rad] instead of a task");

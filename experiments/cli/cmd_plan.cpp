@@ -4,10 +4,12 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "capbench/baselines/global_sources.hpp"
 #include "capbench/experiments/cli.hpp"
 #include "capbench/planners/cap_planner.hpp"
 #include "capbench/planners/robot_model.hpp"
@@ -29,11 +31,6 @@ struct PlanOptions {
 void run_plan(const PlanOptions& o) {
   if (o.planner != "cap")
     throw InputError("<cli>", "--planner", "'" + o.planner + "': unknown planner (known: cap)");
-  if (o.global != "none") {
-    if (o.global == "hybrid_astar" || o.global == "pf_rrt")
-      throw InputError("<cli>", "--global", "'" + o.global + "': not available yet (use none)");
-    throw InputError("<cli>", "--global", "'" + o.global + "': expected none, hybrid_astar or pf_rrt");
-  }
   if (o.map != "local" && o.map != "whole") throw InputError("<cli>", "--map", "'" + o.map + "': expected local or whole");
   if (!(o.local_size > 0.0)) throw InputError("<cli>", "--local-size", "must be > 0");
   const Pose2 start = parse_pose(o.start, "--start", false);
@@ -54,6 +51,15 @@ void run_plan(const PlanOptions& o) {
   }
 
   const Heightfield mapped = world.mapped_heights();
+  // The global path is planned on the whole world (a prior map), then given as via points.
+  std::optional<GlobalPath> global_path;
+  if (auto source = make_global_path_source(o.global, spec, 1)) {
+    const TerrainMap whole(mapped);
+    const GlobalPlanResult g = source->plan(whole, start, goal.x, goal.y);
+    if (g.status != PlanStatus::kOk)
+      throw RunError("global path (" + o.global + "): " + to_string(g.status) + ": " + g.message);
+    global_path = g.path;
+  }
   const TerrainMap map(o.map == "whole" ? mapped : mapped.crop(start.x, start.y, o.local_size, o.local_size));
   CapPlanner planner(model, cfg);
   PlanningProblem pb;
@@ -62,6 +68,7 @@ void run_plan(const PlanOptions& o) {
   pb.goal_x = goal.x;
   pb.goal_y = goal.y;
   if (goal_has_yaw) pb.goal_yaw = goal.yaw;
+  if (global_path) pb.global_path = &*global_path;
   const PlanResult res = planner.plan(pb);
   const auto& diag = planner.diagnostics();
   const auto& tr = res.trajectory;
@@ -111,7 +118,7 @@ void add_plan_command(CLI::App& app) {
   c->add_option("--planner", o->planner, "Local planner (cap)");
   c->add_option("--start", o->start, "Start pose x,y,yaw [m, m, rad]")->required();
   c->add_option("--goal", o->goal, "Goal x,y[,yaw] [m, m, rad]")->required();
-  c->add_option("--global", o->global, "Global path source: none (hybrid_astar, pf_rrt: not available yet)");
+  c->add_option("--global", o->global, "Global path source: none | hybrid_astar | pf_rrt");
   c->add_option("--preset", o->preset, "Robot model: contact (wheel contacts, default) or paper");
   c->add_option("--set", o->sets, "Override a planner field, KEY=VALUE (e.g. w_capsize=0); repeatable");
   c->add_option("--map", o->map,

@@ -285,6 +285,7 @@ EpisodeResult run_episode(const World& world, const RobotSpec& robot, const Epis
       problem.goal_x = task.goal_x;
       problem.goal_y = task.goal_y;
       problem.goal_yaw = task.goal_yaw;
+      problem.global_path = task.global_path.get();
       PlanResult plan;
       const auto w0 = std::chrono::steady_clock::now();
       try {

@@ -349,7 +349,7 @@ class Runner {
       global_json["status"] = "target_only";
     }
     if (!own_status) {
-      // WIRE: task.global_path = path;
+      task.global_path = path;
       try {
         r = run_episode(ew.world, ew.robot, task, *planner.planner, cfg);
       } catch (const std::exception& ex) {

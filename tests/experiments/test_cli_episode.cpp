@@ -97,7 +97,6 @@ TEST(CliEpisode, BadInputIsExitTwoWithoutOutput) {
   const struct {
     std::string args, needle;
   } cases[] = {
-      {"--global hybrid_astar", "not available yet"},
       {"--global nope", "unknown global path source"},
       {"--planner nope", "unknown planner"},
       {"--set cap.no_such_key=1", "cap.no_such_key"},

@@ -15,6 +15,7 @@
 // machine and its load and are no longer bitwise reproducible.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,6 +69,8 @@ struct EpisodeTask {
   Pose2 start;
   double goal_x = 0.0, goal_y = 0.0;
   std::optional<double> goal_yaw;
+  // A global path the local planner is given (via points); null: target only.
+  std::shared_ptr<const GlobalPath> global_path;
 };
 
 // One replanning step's output trajectory, for trajectories.csv.
