@@ -13,7 +13,7 @@ void BM_EpisodeHillinessCap(benchmark::State& state) {
   const capbench::World world = capbench::load_world(std::string(CAPBENCH_SOURCE_DIR) + "/worlds/hilliness.yaml");
   const capbench::RobotSpec robot = capbench::load_robot(world.robot_file);
   const capbench::Task& t = world.tasks.front();
-  capbench::EpisodeTask task{t.name, t.start, t.goal_x, t.goal_y, t.goal_yaw};
+  capbench::EpisodeTask task{t.name, t.start, t.goal_x, t.goal_y, t.goal_yaw, nullptr};
   capbench::EpisodeConfig cfg;
   double sim_s = 0.0, wall_s = 0.0, planning_ms = 0.0;
   int plans = 0;
