@@ -10,33 +10,7 @@ namespace capbench {
 
 namespace baseline_util {
 
-Fields teb_fields(TebConfig& t) {
-  return {{"dt_ref", &t.dt_ref},
-          {"dt_hysteresis", &t.dt_hysteresis},
-          {"min_poses", &t.min_poses},
-          {"max_poses", &t.max_poses},
-          {"outer_iterations", &t.outer_iterations},
-          {"inner_iterations", &t.inner_iterations},
-          {"v_max", &t.v_max},
-          {"v_max_backwards", &t.v_max_backwards},
-          {"omega_max", &t.omega_max},
-          {"a_max", &t.a_max},
-          {"alpha_max", &t.alpha_max},
-          {"penalty_epsilon", &t.penalty_epsilon},
-          {"min_obstacle_dist", &t.min_obstacle_dist},
-          {"via_spacing", &t.via_spacing},
-          {"w_time", &t.w_time},
-          {"w_kinematics_nh", &t.w_kinematics_nh},
-          {"w_kinematics_forward", &t.w_kinematics_forward},
-          {"w_velocity", &t.w_velocity},
-          {"w_omega", &t.w_omega},
-          {"w_acceleration", &t.w_acceleration},
-          {"w_alpha", &t.w_alpha},
-          {"w_obstacle", &t.w_obstacle},
-          {"w_obstacle_growth", &t.w_obstacle_growth},
-          {"w_via", &t.w_via},
-          {"goal_jump", &t.goal_jump}};
-}
+Fields teb_fields(TebConfig& t) { return teb_config_fields(t); }
 
 bool set_field(const Fields& fields, const std::string& prefix, const std::string& key, const std::string& value,
                bool allow_unknown) {

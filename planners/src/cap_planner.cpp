@@ -20,41 +20,18 @@ namespace capbench {
 
 namespace {
 
-using Field = std::variant<double*, int*>;
+using Field = TebField;
 
 // Every configurable field by its key, so set(), from_yaml() and keys() cannot drift apart.
 std::vector<std::pair<std::string, Field>> fields(CapConfig& c) {
-  TebConfig& t = c.teb;
-  return {{"dt_ref", &t.dt_ref},
-          {"dt_hysteresis", &t.dt_hysteresis},
-          {"min_poses", &t.min_poses},
-          {"max_poses", &t.max_poses},
-          {"outer_iterations", &t.outer_iterations},
-          {"inner_iterations", &t.inner_iterations},
-          {"v_max", &t.v_max},
-          {"v_max_backwards", &t.v_max_backwards},
-          {"omega_max", &t.omega_max},
-          {"a_max", &t.a_max},
-          {"alpha_max", &t.alpha_max},
-          {"penalty_epsilon", &t.penalty_epsilon},
-          {"min_obstacle_dist", &t.min_obstacle_dist},
-          {"via_spacing", &t.via_spacing},
-          {"w_time", &t.w_time},
-          {"w_kinematics_nh", &t.w_kinematics_nh},
-          {"w_kinematics_forward", &t.w_kinematics_forward},
-          {"w_velocity", &t.w_velocity},
-          {"w_omega", &t.w_omega},
-          {"w_acceleration", &t.w_acceleration},
-          {"w_alpha", &t.w_alpha},
-          {"w_obstacle", &t.w_obstacle},
-          {"w_obstacle_growth", &t.w_obstacle_growth},
-          {"w_via", &t.w_via},
-          {"goal_jump", &t.goal_jump},
+  std::vector<std::pair<std::string, Field>> f = teb_config_fields(c.teb);
+  f.insert(f.end(), {
           {"w_capsize", &c.w_capsize},
           {"none_penalty", &c.none_penalty},
           {"goal_margin", &c.goal_margin},
           {"variogram_range_cells", &c.gnf.variogram_range_cells},
-          {"fit_radius", &c.gnf.fit_radius}};
+          {"fit_radius", &c.gnf.fit_radius}});
+  return f;
 }
 
 double ms_since(std::chrono::steady_clock::time_point t0) {

@@ -20,7 +20,7 @@ namespace capbench {
 
 namespace baseline_util {
 
-using Field = std::variant<double*, int*>;
+using Field = TebField;
 using Fields = std::vector<std::pair<std::string, Field>>;
 
 // The TebConfig fields under the key names CAP uses ("dt_ref", "v_max", ...).

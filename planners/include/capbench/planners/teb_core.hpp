@@ -13,6 +13,8 @@
 // the hook refresh its per-pose data, then runs `inner_iterations` LM steps.
 #include <array>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "capbench/planners/types.hpp"
@@ -65,6 +67,11 @@ struct TebConfig {
   // InputError("<config>", prefix + "." + field, rule) for a bad value.
   void validate(const std::string& prefix) const;
 };
+
+// Every TebConfig field by its key, in one place, so that CAP's and the TEB baseline's
+// KEY=VALUE overrides and resolved configs cannot drift apart.
+using TebField = std::variant<double*, int*>;
+std::vector<std::pair<std::string, TebField>> teb_config_fields(TebConfig& t);
 
 // Poses as raw arrays so Ceres can use them as parameter blocks in place.
 struct Band {
