@@ -8,7 +8,20 @@ std::string compose(const std::string& file, const std::string& field, const std
   m += ": ";
   if (!field.empty()) m += field + ": ";
   m += rule;
-  return m;
+  // The CLI prints the message as one line: quoted user text (a YAML key, a token of a
+  // file) may hold newlines or other control bytes, which are escaped.
+  std::string out;
+  out.reserve(m.size());
+  for (const char c : m) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      out += c;
+    } else {
+      static const char hex[] = "0123456789abcdef";
+      out += u == '\n' ? std::string("\\n") : std::string("\\x") + hex[u >> 4] + hex[u & 15];
+    }
+  }
+  return out;
 }
 }  // namespace
 

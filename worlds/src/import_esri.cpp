@@ -87,15 +87,15 @@ Heightfield import_esri(const std::string& path, const ImportOptions& options, I
   src.nx = ncols;
   src.ny = nrows;
   const std::size_t n = static_cast<std::size_t>(ncols) * nrows;
-  src.z.assign(n, 0.0);
-  src.valid.assign(n, 0);
 
   // Rows normally sit one per line; a writer that wraps long rows is accepted as long
   // as the total count is right, but a line-per-row file with the wrong width names ncols.
   std::vector<std::pair<std::string_view, int>> values;
   std::vector<std::size_t> per_line;
   std::vector<int> line_no;
-  values.reserve(n);
+  // A value takes at least two bytes (a digit and a separator): a header that claims
+  // more samples than the file can hold must not reserve them (ncols 1e6 x nrows 1e6).
+  values.reserve(std::min(n, text.size() / 2 + 1));
   for (; li < lines.size(); ++li) {
     const auto tok = split_ws(lines[li]);
     if (tok.empty()) continue;
@@ -117,6 +117,10 @@ Heightfield import_esri(const std::string& path, const ImportOptions& options, I
       << (values.size() < n ? " (truncated?)" : "");
     throw InputError(path, values.size() < n ? "nrows" : "ncols", s.str());
   }
+  // Allocated only now that the file has shown it holds n values: a short header can
+  // claim 1e6 x 1e6 of them.
+  src.z.assign(n, 0.0);
+  src.valid.assign(n, 0);
   std::size_t k = 0;
   for (int r = 0; r < nrows; ++r) {
     const int j = nrows - 1 - r;

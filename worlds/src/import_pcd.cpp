@@ -153,6 +153,12 @@ Heightfield import_pcd(const std::string& path, const ImportOptions& options, Im
   if (!have_fields) throw InputError(path, "header.FIELDS", "missing");
   if (width < 0) throw InputError(path, "header.WIDTH", "missing");
   if (height < 0) height = 1;
+  // WIDTH x HEIGHT must fit in a long (it would overflow, which is undefined) and no
+  // cloud can hold more points than the file has bytes.
+  if (height > 0 && width > static_cast<long>(text.size()) / height)
+    throw InputError(path, "header.WIDTH",
+                     std::to_string(width) + " x HEIGHT " + std::to_string(height) + " points cannot fit in a file of " +
+                         std::to_string(text.size()) + " bytes");
   if (points < 0) points = width * height;
   if (points != width * height)
     throw InputError(path, "header.POINTS",
@@ -207,7 +213,8 @@ Heightfield import_pcd(const std::string& path, const ImportOptions& options, Im
   if (data == "binary") {
     const std::size_t need = static_cast<std::size_t>(points) * point_bytes;
     const std::size_t have = pos <= text.size() ? text.size() - pos : 0;
-    if (have < need) {
+    // Compared by division: points x point_bytes can wrap around for absurd COUNTs.
+    if (static_cast<std::size_t>(points) > have / std::max<std::size_t>(point_bytes, 1) || have < need) {
       std::ostringstream s;
       s << "binary data truncated: " << points << " points of " << point_bytes << " bytes need " << need
         << " bytes, the file has " << have;

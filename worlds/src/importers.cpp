@@ -36,8 +36,14 @@ GridGeometry grid_over(double x_min, double y_min, double x_max, double y_max, d
   g.origin_x = x_min;
   g.origin_y = y_min;
   g.resolution = resolution;
-  g.nx = static_cast<int>(std::floor((x_max - x_min) / resolution + 1e-9)) + 1;
-  g.ny = static_cast<int>(std::floor((y_max - y_min) / resolution + 1e-9)) + 1;
+  // A cloud that spans 1e30 m has more samples than an int holds (converting that is
+  // undefined): such a count becomes 0, which check_grid_size refuses.
+  const auto count = [resolution](double span) {
+    const double c = std::floor(span / resolution + 1e-9) + 1;
+    return std::isfinite(c) && c >= 1 && c <= 2.0e9 ? static_cast<int>(c) : 0;
+  };
+  g.nx = count(x_max - x_min);
+  g.ny = count(y_max - y_min);
   return g;
 }
 
