@@ -1,12 +1,17 @@
 # Warning flags for every capbench target; -Werror only when CAPBENCH_WERROR is on (CI).
 function(capbench_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>
+                         -Wnon-virtual-dtor)
   if(CAPBENCH_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(CAPBENCH_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(CAPBENCH_BUILD_FUZZERS)
+    # libFuzzer's coverage feedback in every library a fuzz target drives.
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 
