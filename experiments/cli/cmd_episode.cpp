@@ -3,12 +3,14 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <tuple>
 
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/experiments/cli.hpp"
 #include "capbench/experiments/episode.hpp"
 #include "capbench/experiments/episode_output.hpp"
 #include "capbench/experiments/planner_factory.hpp"
+#include "capbench/experiments/snapshots.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/robot.hpp"
 #include "capbench/worlds/world.hpp"
@@ -27,6 +29,9 @@ struct EpisodeArgs {
   std::optional<double> timeout;
   std::vector<std::string> settings;
   std::string out;
+  std::string snapshot;  // "5,10,event": rendered from the output folder after the episode
+  std::string snapshot_camera = "chase";
+  std::string snapshot_size = "1280x720";
 };
 
 void run_episode_command(const EpisodeArgs& a) {
@@ -74,6 +79,13 @@ void run_episode_command(const EpisodeArgs& a) {
   cfg.sim.seed = a.seed;
   cfg.validate("<cli>");
   LocalPlannerInstance planner = make_local_planner(a.planner, robot, planner_settings);
+  SnapshotConfig snapshots;
+  if (!a.snapshot.empty()) {
+    snapshots.at = parse_snapshot_times(a.snapshot, "<cli>", "--snapshot");
+    snapshots.camera = a.snapshot_camera;
+    std::tie(snapshots.width, snapshots.height) = parse_image_size(a.snapshot_size, "<cli>", "--snapshot-size");
+    snapshots.validate("<cli>", "--snapshot-");
+  }
 
   if (global_source) {
     // Planned once, on the whole world as a prior map (trees burnt in), as the sweeps do.
@@ -100,6 +112,16 @@ void run_episode_command(const EpisodeArgs& a) {
   } catch (const std::runtime_error& e) {
     throw RunError(e.what());
   }
+  if (snapshots.enabled()) {
+    // After the episode, from its output files: the results above cannot depend on it.
+    const auto shots = take_episode_snapshots(a.out, world, robot, snapshots);
+    std::size_t missing = 0;
+    for (const auto& shot : shots["snapshots"]) missing += shot["error"].is_null() ? 0 : 1;
+    if (missing > 0)
+      std::cerr << "capbench episode: " << missing << " of " << shots["snapshots"].size()
+                << " snapshots not rendered" << (shots["error"].is_null() ? "" : ": " + shots["error"].get<std::string>())
+                << " (see " << a.out << "/snapshots.json)\n";
+  }
   std::cout << summary.dump(2) << "\n";
 }
 
@@ -121,6 +143,11 @@ void add_episode_commands(CLI::App& app) {
                   "KEY=VALUE overrides: episode.*, sim.*, mpc.*, or <planner>.* (e.g. cap.w_capsize=0)")
       ->take_all();
   cmd->add_option("--out", a->out, "Output directory (created if missing)")->required();
+  cmd->add_option("--snapshot", a->snapshot,
+                  "Snapshots after the episode, e.g. 5,10,event [s or 'event'], into DIR/snapshots/");
+  cmd->add_option("--snapshot-camera", a->snapshot_camera, "Snapshot camera: chase, top or orbit")
+      ->capture_default_str();
+  cmd->add_option("--snapshot-size", a->snapshot_size, "Snapshot size WIDTHxHEIGHT [px]")->capture_default_str();
   cmd->callback([a] { run_episode_command(*a); });
 }
 

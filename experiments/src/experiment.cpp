@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <set>
+#include <tuple>
 
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/experiments/episode_output.hpp"
@@ -190,6 +191,32 @@ Experiment load_experiment(const std::string& path) {
       as_file_error(p, "set", [&] { (void)make_local_planner(ep.planner, ew.robot, ep.set); });
     p.finish();
     e.planners.push_back(std::move(ep));
+  }
+  if (r.has("snapshots")) {
+    const YamlReader sr = r.child("snapshots");
+    sr.mark_used("at");
+    const YAML::Node at = sr.node()["at"];
+    if (!at || !at.IsSequence() || at.size() == 0) sr.fail("at", "expected a non-empty list of times [s] or 'event'");
+    std::string list;
+    for (std::size_t i = 0; i < at.size(); ++i) {
+      if (!at[i].IsScalar()) sr.fail("at", "expected times [s] or 'event'");
+      list += (i ? "," : "") + at[i].Scalar();
+    }
+    e.snapshots.camera = sr.get_string("camera", e.snapshots.camera);
+    const std::string size = sr.get_string("size", "1280x720");
+    e.snapshots.pies = sr.get_int("pies", e.snapshots.pies);
+    e.snapshots.arrows = sr.get_int("arrows", e.snapshots.arrows);
+    e.snapshots.samples = sr.get_int("samples", e.snapshots.samples);
+    try {
+      e.snapshots.at = parse_snapshot_times(list, e.file, "at");
+      std::tie(e.snapshots.width, e.snapshots.height) = parse_image_size(size, e.file, "size");
+      e.snapshots.validate(e.file, "");
+    } catch (const InputError& err) {
+      sr.fail(err.field(), err.rule());
+    }
+    sr.finish();
+  } else {
+    r.mark_used("snapshots");
   }
   r.finish();
   return e;

@@ -1,1 +1,1 @@
-capbench_test_folder(render DEPS capbench::render nlohmann_json::nlohmann_json)
+capbench_test_folder(render DEPS capbench::render capbench::experiments nlohmann_json::nlohmann_json)

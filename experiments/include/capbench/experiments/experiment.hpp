@@ -21,6 +21,8 @@
 //     - {source: none}
 //   planners:
 //     - {planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5}}  # name defaults to planner
+//   snapshots:                 # optional: PNGs in each episode folder (see snapshots.hpp)
+//     {at: [5, event], camera: chase, size: 1280x720, pies: 12}
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -28,6 +30,7 @@
 #include <vector>
 
 #include "capbench/experiments/episode.hpp"
+#include "capbench/experiments/snapshots.hpp"
 #include "capbench/worlds/robot.hpp"
 #include "capbench/worlds/world.hpp"
 
@@ -73,6 +76,9 @@ struct Experiment {
   std::vector<ExperimentWorld> worlds;
   std::vector<ExperimentGlobal> globals;
   std::vector<ExperimentPlanner> planners;
+  // Pictures of every episode, rendered from its output folder after it finished;
+  // not part of resolved() or hash(): they cannot change a result.
+  SnapshotConfig snapshots;
 
   // Everything that decides the results, with resolved (absolute) world files and
   // the planners' resolved configs; its hash identifies the experiment for
