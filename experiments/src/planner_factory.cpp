@@ -46,6 +46,8 @@ nlohmann::ordered_json cap_config_json(const CapConfig& c, const RobotModel& m, 
   j["fit_radius"] = c.gnf.fit_radius;
   j["w_capsize"] = c.w_capsize;
   j["none_penalty"] = c.none_penalty;
+  j["tip_margin"] = c.tip_margin;
+  j["w_tilt_excess"] = c.w_tilt_excess;
   j["goal_margin"] = c.goal_margin;
   return j;
 }

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <variant>
 
+#include "capbench/planners/cap_terms.hpp"
 #include "capbench/planners/se2_to_se3.hpp"
 #include "capbench/planners/stability.hpp"
 #include "capbench/planners/teb_terms.hpp"
@@ -28,6 +29,8 @@ std::vector<std::pair<std::string, Field>> fields(CapConfig& c) {
   f.insert(f.end(), {
           {"w_capsize", &c.w_capsize},
           {"none_penalty", &c.none_penalty},
+          {"tip_margin", &c.tip_margin},
+          {"w_tilt_excess", &c.w_tilt_excess},
           {"goal_margin", &c.goal_margin},
           {"variogram_range_cells", &c.gnf.variogram_range_cells},
           {"fit_radius", &c.gnf.fit_radius}});
@@ -38,18 +41,48 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+}  // namespace
+
+double TiltExcessCost::tilt(double x, double y) const {
+  const double nz = field_.at(x, y).normal.z();
+  return std::acos(std::clamp(nz, -1.0, 1.0));
+}
+
+bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) const {
+  const double x = p[0][0], y = p[0][1];
+  const double e = tilt(x, y) - xi_none_;
+  r[0] = e > 0.0 ? s_ * e : 0.0;
+  if (jac && jac[0]) {
+    jac[0][0] = jac[0][1] = jac[0][2] = 0.0;
+    if (e > 0.0) {
+      // Central differences of the Kriged normal field, step half a cell: the field is
+      // smooth on that scale and its own derivative is not available in closed form.
+      jac[0][0] = s_ * (tilt(x + step_, y) - tilt(x - step_, y)) / (2.0 * step_);
+      jac[0][1] = s_ * (tilt(x, y + step_) - tilt(x, y - step_)) / (2.0 * step_);
+    }
+  }
+  return true;
+}
+
+namespace {
+
 // CAP's extension of the TEB core: f_theta per free pose, theta_c refreshed from the
 // normal field each outer iteration.
 class CapsizeHook final : public TebTermHook {
  public:
-  CapsizeHook(const GroundNormalField& f, const RobotModel& m, const CapConfig& c) : field_(f), model_(m), cfg_(c) {}
+  CapsizeHook(const GroundNormalField& f, const RobotModel& m, const CapConfig& c)
+      : field_(f),
+        model_(m),
+        cfg_(c),
+        xi_none_(none_tilt(m, c.tip_margin)),
+        s_excess_(std::sqrt(c.w_capsize * c.w_tilt_excess)) {}
 
   void prepare(const Band& band) override {
     theta_c_.assign(band.size(), 0.0);
     kind_.assign(band.size(), 0);
     for (std::size_t k = 0; k < band.size(); ++k) {
       const auto& p = band.poses[k];
-      const TraversableOrientation to(field_.at(p[0], p[1]).normal, model_);
+      const TraversableOrientation to(field_.at(p[0], p[1]).normal, model_, cfg_.tip_margin);
       kind_[k] = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
       theta_c_[k] = to.theta_c(p[2]);
     }
@@ -59,6 +92,8 @@ class CapsizeHook final : public TebTermHook {
     const double sw = std::sqrt(cfg_.w_capsize);
     const double s_none = std::sqrt(cfg_.w_capsize * cfg_.none_penalty);
     for (std::size_t k = first; k <= last && k < band.size(); ++k) {
+      if (kind_[k] == 2 && s_excess_ > 0.0)
+        problem.AddResidualBlock(new TiltExcessCost(field_, xi_none_, s_excess_), nullptr, band.poses[k].data());
       if (kind_[k] == 0) continue;  // every heading traversable: f_theta = 0
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<teb_terms::CapsizeTerm, 2, 3>(
                                    new teb_terms::CapsizeTerm{sw, theta_c_[k], kind_[k] == 2 ? s_none : 0.0}),
@@ -70,6 +105,7 @@ class CapsizeHook final : public TebTermHook {
   const GroundNormalField& field_;
   const RobotModel& model_;
   const CapConfig& cfg_;
+  double xi_none_, s_excess_;
   std::vector<double> theta_c_;
   std::vector<int> kind_;
 };
@@ -96,6 +132,12 @@ void CapConfig::validate() const {
   nonneg("w_capsize", w_capsize);
   nonneg("none_penalty", none_penalty);
   nonneg("goal_margin", goal_margin);
+  nonneg("w_tilt_excess", w_tilt_excess);
+  if (!(tip_margin >= 0.0 && tip_margin <= 0.5)) {
+    std::ostringstream s;
+    s << tip_margin << ": must be in [0, 0.5]";
+    throw InputError("<config>", "cap.tip_margin", s.str());
+  }
 }
 
 void CapConfig::set(const std::string& key, const std::string& value) {
@@ -140,6 +182,10 @@ CapConfig CapConfig::from_yaml(const YamlReader& r) {
     throw InputError(r.file(), e.field(), e.rule(), r.line());
   }
   return c;
+}
+
+double none_tilt(const RobotModel& m, double tip_margin) {
+  return std::atan(0.5 * std::hypot(m.w, m.l) / m.h) - tip_margin;
 }
 
 CapPlanner::CapPlanner(const RobotModel& model, const CapConfig& config)
@@ -222,6 +268,7 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
   for (std::size_t k = 0; k < poses.size(); ++k) {
     if (k > 0) t += res.trajectory.dt[k - 1];
     const Pose3 p3 = map_se2_to_se3(poses[k], field, model_);
+    // H as Eq. 8 defines it (no margin): the static truth, not the planner's reserve.
     const TraversableOrientation to(p3.normal, model_);
     diag_.push_back({t, p3.p.z(), p3.roll, p3.pitch, to.H(poses[k].yaw), stability_margin(p3.normal, poses[k].yaw, model_)});
   }

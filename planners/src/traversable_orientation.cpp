@@ -27,13 +27,17 @@ double distance_to(double a, double lo, double hi) {
 }
 }  // namespace
 
-TraversableOrientation::TraversableOrientation(const Eigen::Vector3d& ground_normal, const RobotModel& m) {
+TraversableOrientation::TraversableOrientation(const Eigen::Vector3d& ground_normal, const RobotModel& m,
+                                               double tip_margin) {
+  assert(tip_margin >= 0.0 && tip_margin < 0.5 * kPi);
   const Eigen::Vector3d n = ground_normal.normalized();
   assert(n.z() > 0.0);
   // The angle between gravity -e_z and the reversed normal -n (Eq. 3 with the dot
   // product the paper means).
   xi_ = std::acos(std::clamp(n.z(), -1.0, 1.0));
-  L_ = m.h * std::tan(xi_);
+  // The margin tilts the ground further for the static test only; the heading
+  // projection below keeps the true tilt.
+  L_ = m.h * std::tan(std::min(xi_ + tip_margin, 0.4999 * kPi));
   const double horiz = std::hypot(n.x(), n.y());
   grad_yaw_ = horiz > 0.0 ? std::atan2(-n.y(), -n.x()) : 0.0;
   cos_xi_ = std::cos(xi_);

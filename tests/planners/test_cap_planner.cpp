@@ -77,21 +77,31 @@ TEST(CapPlanner, SteepPlaneCapsizingTermMakesTheDifference) {
   const double slope = 37.0 * kPi / 180.0;
   const TerrainMap map = testing::plane_map(slope, kPi / 2, -5, -1, 10, 10);
   const Pose2 start{0, 0, kPi / 2 + 0.6};
+  // tip_margin 0 is the paper's term exactly; the default margin (20 deg) treats the
+  // whole 37 deg plane as untraversable (27.6 deg is its none limit), so the band
+  // points at the least bad (diagonal) headings and a few poses near the fixed start
+  // heading stay outside Eq. 8's set.
+  for (const double margin : {0.0, CapConfig{}.tip_margin})
   for (const char* preset : {"contact", "paper"}) {
     const RobotModel m = RobotModel::preset(preset, RobotSpec{});
     CapConfig cap;
+    cap.tip_margin = margin;
     CapConfig teb = cap;
     teb.w_capsize = 0.0;
     const PlanRun a = plan_once(map, m, cap, start, 0, 8);
     const PlanRun b = plan_once(map, m, teb, start, 0, 8);
-    std::printf("[%s]\n", preset);
+    std::printf("[%s, tip_margin %.2f]\n", preset, margin);
     print(a, "  cap");
     print(b, "  w_capsize=0");
     ASSERT_EQ(a.res.status, PlanStatus::kOk);
     ASSERT_EQ(b.res.status, PlanStatus::kOk);
     if (std::string(preset) == "contact") {
-      EXPECT_EQ(a.traversable_fraction(), 1.0);
-      EXPECT_LT(b.traversable_fraction(), 1.0);
+      if (margin == 0.0) {
+        EXPECT_EQ(a.traversable_fraction(), 1.0);
+      } else {
+        EXPECT_GE(a.traversable_fraction(), 0.9);
+      }
+      EXPECT_LT(b.traversable_fraction(), 0.1);
     } else {
       // The paper's body size believes every heading safe at 37 deg (L < w/2 < l/2).
       EXPECT_EQ(a.traversable_fraction(), 1.0);
@@ -207,7 +217,7 @@ TEST(CapConfig, SetValidatesAndNamesTheField) {
   EXPECT_EQ(field_of("outer_iterations", "2.5"), "cap.outer_iterations");
   EXPECT_EQ(field_of("no_such_key", "1"), "cap.no_such_key");
   EXPECT_EQ(field_of("w_obstacle", "-3"), "cap.w_obstacle");
-  EXPECT_EQ(CapConfig::keys().size(), 30u);
+  EXPECT_EQ(CapConfig::keys().size(), 32u);
 }
 
 TEST(CapPlanner, KeepsClearOfObstacles) {

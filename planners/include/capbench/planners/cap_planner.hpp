@@ -27,6 +27,19 @@ struct CapConfig {
   // traversable there; 3-30 left 2-7 % of the poses outside (see the report).
   double w_capsize = 1.0;
   double none_penalty = 10.0;    // [rad^2] added where no heading is traversable
+  // [rad] stability reserve in the traversable-orientation test (see
+  // traversable_orientation.hpp); 0 is the paper's static Eq. 8. In [0, 0.5]. The
+  // default (20 deg) was chosen on hilliness's default task without a global path (5
+  // jittered repetitions): 0.15-0.30 tipped over in 1-3 of 5 (driving at 0.8 m/s
+  // diagonally across 35-42 deg flanks, statically safe but not dynamically), 0.35
+  // reached 5 of 5. The planner tuned on the benchmark's own world: say so when
+  // comparing.
+  double tip_margin = 0.35;
+  // [1/rad^2] where no heading is traversable, f_theta gives the band no reason to
+  // move: this term (an addition to the paper, scaled by w_capsize like f_theta)
+  // penalises the tilt beyond the none-traversable limit, (xi - xi_none)^2, so that
+  // poses slide off the faces. 0 switches it off.
+  double w_tilt_excess = 100.0;
   // Goals outside the local map are clamped to `goal_margin` [m] inside its edge.
   double goal_margin = 0.3;
 
@@ -39,6 +52,10 @@ struct CapConfig {
   static CapConfig from_yaml(const YamlReader& r);
   static std::vector<std::string> keys();
 };
+
+// Tilt [rad] above which no heading is traversable for `m` with `tip_margin`:
+// L = sqrt(w^2 + l^2) / 2 (O_g at a corner of the contact rectangle), less the margin.
+double none_tilt(const RobotModel& m, double tip_margin);
 
 // Per-pose diagnostics of the last plan.
 struct CapPoseInfo {

@@ -14,6 +14,11 @@
 // body) this is exactly Eq. 8's four regimes; for w > l (the Scout's contacts) the
 // regime l/2 <= L < w/2 excludes the fall line both ways instead of the cross-slope.
 // Intervals are open; H is the paper's Heaviside product, 1 inside and 0 outside.
+//
+// tip_margin [rad] (an addition to the paper, 0 = Eq. 8 exactly): a heading counts as
+// traversable only if it would stay so on ground tilted tip_margin more, i.e. L is
+// taken as h tan(xi + tip_margin). Eq. 8 is the static limit; a robot driving at
+// speed over bumps tips before it, so a planner wants a margin of stability.
 #include <Eigen/Core>
 #include <utility>
 #include <vector>
@@ -25,7 +30,7 @@ namespace capbench {
 class TraversableOrientation {
  public:
   // ground_normal: unit normal of the contact plane (z > 0) in the world frame.
-  TraversableOrientation(const Eigen::Vector3d& ground_normal, const RobotModel& model);
+  TraversableOrientation(const Eigen::Vector3d& ground_normal, const RobotModel& model, double tip_margin = 0.0);
 
   double tilt() const { return xi_; }                          // xi [rad]
   double L() const { return L_; }                              // [m]
