@@ -382,7 +382,8 @@ void Simulation::Impl::drive(double step) {
     // Integral trim on the gyro's yaw rate: the scrub of skid steering depends on
     // load and terrain, which no fixed turn factor captures.
     yaw_trim += robot.sim.yaw_rate_gain * (ref_w - gyro_z) * step;
-    yaw_trim = std::clamp(yaw_trim, -robot.max_yaw_rate, robot.max_yaw_rate);
+    const double lim = std::min(robot.max_yaw_rate, robot.sim.yaw_trim_limit);
+    yaw_trim = std::clamp(yaw_trim, -lim, lim);
   }
   const double half_track = robot.track / 2;
   const double w_wheels = turn_factor * (ref_w + yaw_trim);

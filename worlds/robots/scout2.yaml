@@ -30,3 +30,4 @@ sim:
   max_wheel_speed: 1.8            # [m/s]
   turn_slip_factor: 0.0           # 0: derived from track and wheelbase
   yaw_rate_gain: 4.0              # [1/s]
+  yaw_trim_limit: 0.5             # [rad/s] anti-windup bound of the gyro trim

@@ -52,6 +52,8 @@ RobotSpec load_robot(const std::string& path) {
       q.fail("turn_slip_factor", "must be 0 (derived) or >= 1");
     s.sim.yaw_rate_gain = q.get_double("yaw_rate_gain", s.sim.yaw_rate_gain);
     require_non_negative(q, "yaw_rate_gain", s.sim.yaw_rate_gain);
+    s.sim.yaw_trim_limit = q.get_double("yaw_trim_limit", s.sim.yaw_trim_limit);
+    require_non_negative(q, "yaw_trim_limit", s.sim.yaw_trim_limit);
     q.finish();
   } else {
     r.mark_used("sim");

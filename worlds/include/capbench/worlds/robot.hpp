@@ -46,6 +46,11 @@ struct RobotSpec {
     // wheels scrub sideways; 0 derives the saturated-Coulomb value (track^2+wheelbase^2)/track^2.
     double turn_slip_factor = 0.0;
     double yaw_rate_gain = 4.0;            // [1/s] integral gain of the gyro loop that trims the turn rate
+    // [rad/s] bound on that trim. Where the robot cannot turn (across a steep slope the
+    // uphill wheels lose load and slip), an unbounded trim winds up, spreads the wheel
+    // speeds to the limit and the loaded downhill wheels drive the robot at twice the
+    // commanded speed; a motor controller would not do that.
+    double yaw_trim_limit = 0.5;
   } sim;
 
   double total_mass() const { return mass + payload; }
