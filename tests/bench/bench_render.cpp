@@ -8,9 +8,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
+#include "capbench/experiments/snapshots.hpp"
 #include "capbench/render/geometry.hpp"
 #include "capbench/render/renderer.hpp"
+#include "capbench/worlds/robot.hpp"
 #include "capbench/worlds/world.hpp"
 
 namespace {
@@ -95,5 +99,70 @@ void BM_EncodePng1280x720(benchmark::State& state) {
   std::remove(path.c_str());
 }
 BENCHMARK(BM_EncodePng1280x720)->Unit(benchmark::kMillisecond)->Repetitions(5)->UseRealTime();
+
+// The path of `capbench render --episode` and of episode snapshots: an episode
+// folder on hilliness (the S above as the executed path at 50 Hz and as the
+// tracked plan), read back, the scene built with 20 pies from CAP's
+// traversable-orientation function, rendered at 1280 x 720.
+class HillinessEpisodeFolder {
+ public:
+  HillinessEpisodeFolder()
+      : dir_(std::filesystem::temp_directory_path() / ("capbench-bench-episode-" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(dir_);
+    const capbench::Heightfield& h = hilliness().ground;
+    std::ofstream(dir_ / "summary.json") << R"({"status": "timeout", "world": "hilliness", "planner": "cap",
+                                              "metrics": {"episode_time_s": 20.0, "time_to_goal_s": null}})";
+    std::ostringstream ts, tr;
+    ts << "t,x,y,z,roll,pitch,yaw,v,omega,cmd_v,cmd_omega,stability_margin,H\n";
+    tr << "replan,t_plan,status,k,t,x,y,yaw\n";
+    for (int k = 0; k <= 1000; ++k) {
+      const double u = k / 1000.0, x = 4.0 + 20.0 * u, y = 20.0 + 3.0 * std::sin(2.0 * M_PI * u);
+      const double yaw = std::atan2(6.0 * M_PI * std::cos(2.0 * M_PI * u), 20.0);
+      ts << 0.02 * k << "," << x << "," << y << "," << h.height(x, y) + 0.35 << ",0.05,-0.1," << yaw
+         << ",1,0,1,0,0.3,1\n";
+      if (k % 10 == 0) tr << "0,0,ok," << k / 10 << "," << 0.2 * k / 10 << "," << x << "," << y << "," << yaw << "\n";
+    }
+    std::ofstream(dir_ / "timeseries.csv") << ts.str();
+    std::ofstream(dir_ / "trajectories.csv") << tr.str();
+  }
+  ~HillinessEpisodeFolder() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::string path() const { return dir_.string(); }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+capbench::render::Scene episode_scene(const std::string& dir, const capbench::RobotSpec& spec) {
+  const capbench::EpisodeLog log = capbench::read_episode_log(dir);
+  const capbench::SceneInputs in = capbench::episode_scene_inputs(log, 6.0, 12);
+  capbench::SceneOptions so;
+  so.pies = 20;
+  return capbench::build_scene(hilliness(), spec, in, so, 1280.0 / 720.0);
+}
+
+// Reading the folder and building the scene (20 pies of 24 sectors): CPU only.
+void BM_EpisodeSnapshotScene(benchmark::State& state) {
+  const HillinessEpisodeFolder folder;
+  const capbench::RobotSpec spec = capbench::load_robot(hilliness().robot_file);
+  for (auto _ : state) benchmark::DoNotOptimize(episode_scene(folder.path(), spec));
+}
+BENCHMARK(BM_EpisodeSnapshotScene)->Unit(benchmark::kMillisecond)->Repetitions(5)->UseRealTime();
+
+// Rendering that scene: robot at its logged 3D pose, executed path, plan with arrows, 20 pies.
+void BM_EpisodeSnapshotRender1280x720(benchmark::State& state) {
+  const HillinessEpisodeFolder folder;
+  const capbench::RobotSpec spec = capbench::load_robot(hilliness().robot_file);
+  const Scene s = episode_scene(folder.path(), spec);
+  Renderer r;
+  benchmark::DoNotOptimize(r.render(s));
+  for (auto _ : state) benchmark::DoNotOptimize(r.render(s));
+  state.counters["triangles"] = static_cast<double>(r.last_triangle_count());
+  state.counters["pies"] = static_cast<double>(s.pies.size());
+  state.SetLabel(r.info().renderer);
+}
+BENCHMARK(BM_EpisodeSnapshotRender1280x720)->Unit(benchmark::kMillisecond)->Repetitions(5)->UseRealTime();
 
 }  // namespace
