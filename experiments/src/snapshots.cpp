@@ -442,6 +442,13 @@ nlohmann::ordered_json take_episode_snapshots(const std::string& dir, const Worl
   const auto ms_since = [](Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   };
+  // Paths in messages relative to the folder: snapshots.json lives in it, and the
+  // runner renders into a temporary folder that is renamed afterwards.
+  const std::string prefix = (fs::path(dir) / "").string();
+  const auto local = [&prefix](std::string msg) {
+    for (std::size_t k; !prefix.empty() && (k = msg.find(prefix)) != std::string::npos;) msg.erase(k, prefix.size());
+    return msg;
+  };
   nlohmann::ordered_json j;
   j["requested"] = nlohmann::ordered_json::array();
   for (const SnapshotTime& s : cfg.at) j["requested"].push_back(s.label());
@@ -455,7 +462,7 @@ nlohmann::ordered_json take_episode_snapshots(const std::string& dir, const Worl
   try {
     log = read_episode_log(dir);
   } catch (const InputError& e) {
-    j["error"] = e.what();
+    j["error"] = local(e.what());
   }
   // Times first: a request the episode cannot serve is recorded without a renderer.
   std::vector<std::pair<const SnapshotTime*, double>> todo;
@@ -471,7 +478,7 @@ nlohmann::ordered_json take_episode_snapshots(const std::string& dir, const Worl
         r["t"] = t;
         todo.emplace_back(&s, t);
       } catch (const InputError& e) {
-        r["error"] = e.what();
+        r["error"] = local(e.what());
       }
     } else {
       r["error"] = "no episode log";
@@ -489,7 +496,7 @@ nlohmann::ordered_json take_episode_snapshots(const std::string& dir, const Worl
       renderer.emplace(rc);
       j["egl"] = renderer->info().platform;
     } catch (const render::EglUnavailable& e) {
-      j["error"] = e.what();
+      j["error"] = local(e.what());
     }
     const fs::path out_dir = fs::path(dir) / "snapshots";
     std::error_code ec;
@@ -523,7 +530,7 @@ nlohmann::ordered_json take_episode_snapshots(const std::string& dir, const Worl
       } catch (const std::exception& e) {
         // A snapshot is a picture of a finished episode: whatever goes wrong here is
         // recorded, the episode's results stay as they are.
-        r["error"] = e.what();
+        r["error"] = local(e.what());
       }
     }
   }

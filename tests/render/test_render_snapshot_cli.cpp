@@ -94,7 +94,7 @@ std::string experiment(const std::string& snapshots) {
 
 TEST(RunSnapshots, ExperimentKeyPhotographsEveryEpisode) {
   TempDir tmp;
-  const std::string yaml = tmp.write("snap.yaml", experiment("snapshots: {at: [0.5], camera: top, size: 96x64, pies: 3}\n"));
+  const std::string yaml = tmp.write("snap.yaml", experiment("snapshots: {at: [0.5, event], camera: top, size: 96x64, pies: 3}\n"));
   const std::string out = tmp.file("run");
   const auto r = run_cli("run " + yaml + " --out " + out + " --jobs 1 --quiet --no-table");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -103,8 +103,13 @@ TEST(RunSnapshots, ExperimentKeyPhotographsEveryEpisode) {
     ++episodes;
     const auto j = nlohmann::json::parse(read_file((d.path() / "snapshots.json").string()));
     EXPECT_EQ(j["camera"], "top");
-    ASSERT_EQ(j["snapshots"].size(), 1u);
+    ASSERT_EQ(j["snapshots"].size(), 2u);
     ASSERT_TRUE(j["snapshots"][0]["error"].is_null()) << j.dump();
+    // The timeout has no event; the message names the file inside this folder, not
+    // the temporary folder the runner rendered in.
+    const std::string why = j["snapshots"][1]["error"].get<std::string>();
+    EXPECT_EQ(why.rfind("summary.json: status", 0), 0u) << why;
+    EXPECT_EQ(why.find(".tmp-"), std::string::npos) << why;
     const capbench::PngImage img =
         capbench::read_png((d.path() / j["snapshots"][0]["file"].get<std::string>()).string());
     EXPECT_EQ(img.width, 96);
