@@ -117,6 +117,16 @@ void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_y
     band_.poses.erase(band_.poses.begin(), band_.poses.begin() + static_cast<std::ptrdiff_t>(k));
     band_.dt.erase(band_.dt.begin(), band_.dt.begin() + static_cast<std::ptrdiff_t>(k));
     band_.poses.front() = {state.pose.x, state.pose.y, state.pose.yaw};
+    // Re-time the first gap for where the robot really is: a robot that lags the band
+    // (it cannot follow the first few millimetres of a start from standstill) would
+    // otherwise keep a full gap for a few millimetres, the tracker would command a
+    // crawl, and band and robot would settle into that fixed point together.
+    if (band_.size() >= 2) {
+      const double d = std::hypot(band_.poses[1][0] - state.pose.x, band_.poses[1][1] - state.pose.y);
+      const double v0 = std::clamp(state.v, 0.0, cfg_.v_max), a = cfg_.a_max;
+      const double t_reach = (std::sqrt(v0 * v0 + 2.0 * a * d) - v0) / a;
+      band_.dt.front() = std::clamp(t_reach, kMinDt, band_.dt.front());
+    }
     auto& last = band_.poses.back();
     last[0] = goal.x;
     last[1] = goal.y;
