@@ -7,6 +7,7 @@
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <queue>
 #include <sstream>
+#include <unordered_map>
 
 #include "capbench/baselines/global_sources.hpp"
 #include "param_util.hpp"
@@ -300,7 +301,8 @@ void HybridAStarConfig::set(const std::string& key, const std::string& value) {
     param::unknown("hybrid_astar", key,
                    "heading_bins, xy_resolution_m, step_m, min_turn_radius_m, arcs_per_side, turn_in_place, "
                    "turn_in_place_step_deg, turn_in_place_cost_m_per_rad, arc_cost_factor, max_slope_deg, "
-                   "slope_window_m, w_slope, w_roughness, roughness_ref_m, collision_margin_m, collision_step_m, "
+                   "slope_window_m, w_slope, w_roughness, roughness_ref_m, "
+                   "collision_margin_m, collision_step_m, "
                    "heuristic_resolution_m, heuristic_weight, analytic_distance_m, analytic_interval, "
                    "analytic_allow_reverse, goal_tolerance_m, max_expansions, path_spacing_m");
 }
@@ -412,7 +414,9 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
     const int i = std::clamp(geo.nearest_i(x), 0, L.nx - 1) / H.f, j = std::clamp(geo.nearest_j(y), 0, L.ny - 1) / H.f;
     const double dg = H.d[static_cast<std::size_t>(j) * H.cx + i];
     const double e = std::hypot(goal_x - x, goal_y - y);
-    return cfg_.heuristic_weight * std::max(e, dg / kOctileOverEuclid - slack);
+    // A node within goal_tolerance_m ends the search, so the cost to go is bounded by
+    // the distance to the tolerance disc, not to the goal itself.
+    return cfg_.heuristic_weight * std::max(0.0, std::max(e, dg / kOctileOverEuclid - slack) - cfg_.goal_tolerance_m);
   };
   if (!std::isfinite(heuristic(start.x, start.y)))
     return fail(PlanStatus::kNoSolution,
@@ -443,7 +447,14 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
     const int bh = std::min(nbh - 1, static_cast<int>(std::floor(a / kTwoPi * nbh)));
     return (static_cast<std::size_t>(by) * nbx + bx) * nbh + bh;
   };
-  std::vector<std::int32_t> bin_node(static_cast<std::size_t>(nbx) * nby * nbh, -1);
+  // Bin -> node id. A search touches a few thousand of the millions of bins, so a hash
+  // map beats clearing a dense array on every query.
+  std::unordered_map<std::size_t, int> bin_node;
+  bin_node.reserve(1 << 15);
+  auto node_in = [&bin_node](std::size_t b) {
+    const auto it = bin_node.find(b);
+    return it == bin_node.end() ? -1 : it->second;
+  };
   std::vector<Node> nodes;
   nodes.reserve(1 << 16);
   using Item = std::pair<double, int>;  // (f, node id): ties pop the older node first
@@ -463,7 +474,7 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
     open.pop();
     if (nodes[id].closed) continue;
     const Pose2 np{nodes[id].x, nodes[id].y, nodes[id].yaw};
-    if (bin_node[bin_of(np)] != id) continue;  // replaced by a cheaper node of the same bin
+    if (node_in(bin_of(np)) != id) continue;  // replaced by a cheaper node of the same bin
     nodes[id].closed = true;
     ++stats_.expansions;
     const double dgoal = std::hypot(goal_x - np.x, goal_y - np.y);
@@ -477,8 +488,17 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
         const Pose2 from{np.x, np.y, bearing};
         roll_out(from, straight, dgoal, cfg_.collision_step_m, seg);
         bool ok = true;
-        for (const auto& q : seg) ok = ok && pose_free(q);
-        if (ok) tail = seg;
+        double cost = 0.0;
+        Pose2 prev = from;
+        for (const auto& q : seg) {
+          ok = ok && pose_free(q);
+          cost += step_cost(q.x, q.y, std::hypot(q.x - prev.x, q.y - prev.y));
+          prev = q;
+        }
+        if (ok) {
+          tail = seg;
+          best_tail_cost = cost;
+        }
       }
       break;
     }
@@ -528,7 +548,7 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
       const Pose2& e = roll.back();
       const std::size_t b = bin_of(e);
       const double g = nodes[id].g + cost;
-      const int other = bin_node[b];
+      const int other = node_in(b);
       if (other >= 0 && (nodes[other].closed || nodes[other].g <= g)) continue;
       const int nid = static_cast<int>(nodes.size());
       nodes.push_back({e.x, e.y, e.yaw, g, id, static_cast<int>(m), false});

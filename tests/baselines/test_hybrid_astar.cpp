@@ -73,9 +73,7 @@ TEST(HybridAStar, AvoidsASteepMesaAndClimbsNone) {
   EXPECT_GT(st.length_m, 16.0);
 }
 
-// KNOWN FAILURE (issue 6, open): on this test world the search returns ok with a path
-// instead of no_solution; the wall test world or the slope check needs fixing.
-TEST(HybridAStar, DISABLED_GoalWalledOffBySteepTerrainIsNoSolutionNotAHang) {
+TEST(HybridAStar, GoalWalledOffBySteepTerrainIsNoSolutionNotAHang) {
   // The goal sits in a crater whose 55 deg rim rises 1.2 m all round.
   auto crater = [](double x, double y) {
     const double r = std::hypot(x - 14.0, y - 10.0);
@@ -88,15 +86,17 @@ TEST(HybridAStar, DISABLED_GoalWalledOffBySteepTerrainIsNoSolutionNotAHang) {
   EXPECT_FALSE(r.message.empty());
   EXPECT_TRUE(r.path.poses.empty());
 
-  // With the expansion bound as the only stop, it still ends with no_solution.
+  // With the expansion bound as the only stop, it still ends with no_solution. The
+  // detour round the mesa is over 16 m: at 0.4 m a primitive and with the Reeds-Shepp
+  // expansion reaching 6 m it takes more than 25 expansions at any heuristic weight.
   HybridAStarConfig c;
-  c.max_expansions = 500;
+  c.max_expansions = 20;
   HybridAStar bounded(RobotSpec{}, c);
   const TerrainMap open = make_map(20.0, 0.1, [](double x, double y) { return mesa(x, y, 10, 10, 2.0, 1.5, 50.0); });
   const GlobalPlanResult b = bounded.plan(open, {2.0, 10.0, 0.0}, 18.0, 10.0);
   EXPECT_EQ(b.status, PlanStatus::kNoSolution);
   EXPECT_NE(b.message.find("max_expansions"), std::string::npos) << b.message;
-  EXPECT_EQ(bounded.last_stats().expansions, 500);
+  EXPECT_EQ(bounded.last_stats().expansions, 20);
 }
 
 TEST(HybridAStar, BadStartOrGoalIsInfeasibleStart) {
@@ -110,7 +110,7 @@ TEST(HybridAStar, BadStartOrGoalIsInfeasibleStart) {
   EXPECT_EQ(h.plan(m, {7.6, 10.0, 0.0}, 18.0, 10.0).status, PlanStatus::kInfeasibleStart);
 }
 
-TEST(HybridAStar, HillinessDefaultTaskClimbsTheRampNotTheFaces) {
+TEST(HybridAStar, HillinessDefaultTaskAvoidsTheSteepFaces) {
   const LoadedWorld w("hilliness.yaml");
   const Task& t = w.world.tasks.front();
   HybridAStar h(w.robot);

@@ -32,9 +32,7 @@ TEST(PfRrt, HillinessDefaultTaskReachesTheHillTop) {
   EXPECT_GT(p.last_stats().cost, r.path.length());  // every edge costs at least 1.2 x its length
 }
 
-// Known failure (see the issue 6 report): within 4000-15000 iterations OMPL's RRT*
-// keeps its first solution up the > 40 deg face (max slope about 55 deg).
-TEST(PfRrt, DISABLED_HillinessDefaultTaskAvoidsTheSteepFaces) {
+TEST(PfRrt, HillinessDefaultTaskAvoidsTheSteepFaces) {
   const LoadedWorld w("hilliness.yaml");
   const Task& t = w.world.tasks.front();
   PfRrtStar p(w.robot, {}, 1);
@@ -63,9 +61,7 @@ TEST(PfRrt, ForestPathsKeepTheFootprintOffEveryTree) {
   }
 }
 
-// KNOWN FAILURE (issue 6, open): same seed repeats, but another seed found a path of
-// 180x the cost (through the steep faces): the traversability cost needs rework.
-TEST(PfRrt, DISABLED_SameSeedSamePathDifferentSeedDifferentPathOfSimilarCost) {
+TEST(PfRrt, SameSeedSamePathDifferentSeedDifferentPathOfSimilarCost) {
   const LoadedWorld w("forest.yaml");
   const Task& t = w.world.tasks.front();
   PfRrtStar a(w.robot, {}, 42), b(w.robot, {}, 42), c(w.robot, {}, 43);

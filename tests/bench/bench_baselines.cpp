@@ -3,6 +3,7 @@
 //   capbench_bench --benchmark_filter=Global --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include "capbench/baselines/global_sources.hpp"
 #include "capbench/baselines/hybrid_astar.hpp"
 #include "capbench/baselines/pf_rrt.hpp"
 #include "capbench/worlds/robot.hpp"
@@ -26,12 +27,15 @@ void BM_GlobalHybridAStarHilliness(benchmark::State& state) {
   const Scene& s = scene();
   const auto& t = s.world.tasks.front();
   capbench::HybridAStar h(s.robot);
+  capbench::GlobalPlanResult r;
   for (auto _ : state) {
-    const auto r = h.plan(s.map, t.start, t.goal_x, t.goal_y);
+    r = h.plan(s.map, t.start, t.goal_x, t.goal_y);
     if (r.status != capbench::PlanStatus::kOk) state.SkipWithError(r.message.c_str());
     benchmark::DoNotOptimize(r.path.poses.data());
   }
   state.counters["expansions"] = h.last_stats().expansions;
+  state.counters["length_m"] = r.path.length();
+  state.counters["max_slope_deg"] = capbench::measure_path(s.map, r.path, s.robot).max_slope_deg;
 }
 BENCHMARK(BM_GlobalHybridAStarHilliness)->Unit(benchmark::kMillisecond);
 
@@ -41,13 +45,15 @@ void run_pf_rrt(benchmark::State& state, bool first_only) {
   capbench::PfRrtConfig cfg;
   cfg.stop_at_first_solution = first_only;
   capbench::PfRrtStar p(s.robot, cfg, 1);
+  capbench::GlobalPlanResult r;
   for (auto _ : state) {
-    const auto r = p.plan(s.map, t.start, t.goal_x, t.goal_y);
+    r = p.plan(s.map, t.start, t.goal_x, t.goal_y);
     if (r.status != capbench::PlanStatus::kOk) state.SkipWithError(r.message.c_str());
     benchmark::DoNotOptimize(r.path.poses.data());
   }
   state.counters["iterations"] = p.last_stats().iterations;
   state.counters["cost"] = p.last_stats().cost;
+  state.counters["max_slope_deg"] = capbench::measure_path(s.map, r.path, s.robot).max_slope_deg;
 }
 
 void BM_GlobalPfRrtFirstSolutionHilliness(benchmark::State& state) { run_pf_rrt(state, true); }

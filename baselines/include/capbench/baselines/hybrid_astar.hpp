@@ -32,8 +32,9 @@ struct HybridAStarConfig {
   double turn_in_place_cost_m_per_rad = 0.6;  // [m/rad] path-length equivalent of rotating
   double arc_cost_factor = 0.05;       // extra cost per metre of arc at the tightest radius
   // [deg] cells steeper than this (plane fit over slope_window_m) are untraversable: the
-  // Scout's static pitch tip-over angle, atan(0.249 / 0.35). At 28 deg hilliness's
-  // winding ramp was not found within max_expansions.
+  // Scout's static pitch tip-over angle, atan(0.249 / 0.35). Lower limits fail on the
+  // built-in worlds: at 33 or 30 deg forest's south_north start is infeasible (ground
+  // steeper than that within the footprint). Hilliness's > 40 deg faces stay blocked.
   double max_slope_deg = 35.0;
   double slope_window_m = 0.3;         // [m] half-width of the plane fit for slope and roughness
   double w_slope = 2.0;                // cost per metre times (slope / max_slope)^2
@@ -42,10 +43,15 @@ struct HybridAStarConfig {
   double collision_margin_m = 0.05;    // [m] added to the footprint's covering circles
   double collision_step_m = 0.1;       // [m] spacing of footprint checks along a primitive
   double heuristic_resolution_m = 0.2; // [m] grid of the 2D Dijkstra heuristic
-  // The heuristic max(Euclid, grid Dijkstra / 1.0824 - cell diagonal) is admissible;
-  // this weight inflates it (weighted A*). With 1 the terrain cost makes the search
-  // expand > 100k nodes on hilliness; with 3 it took 321 for a path 0.9 % costlier
-  // than with 2 (measured on the default task).
+  // The heuristic max(Euclid, grid Dijkstra / 1.0824 - cell diagonal) - goal_tolerance_m
+  // is admissible: every step costs at least its length, and the grid's free cells are a
+  // relaxation of the footprint check. This weight INFLATES it (weighted A*), a stated
+  // option: the returned path costs at most heuristic_weight times the optimum of the
+  // search graph; set 1 for the optimal search. Measured on hilliness's default task:
+  // weight 3 expands 321 nodes (path cost 32.7), weight 2 19k nodes (cost 32.4, 1 %
+  // cheaper), weight 1 runs past 300k expansions (6 s), even with w_slope = w_roughness
+  // = 0 it needs 85k: the terrain cost and the heading are invisible to a 2D distance
+  // heuristic, so an exact search floods the 72-heading state space.
   double heuristic_weight = 3.0;
   double analytic_distance_m = 6.0;    // [m] try the Reeds-Shepp expansion within this distance of the goal
   int analytic_interval = 4;           // ... on every n-th expansion

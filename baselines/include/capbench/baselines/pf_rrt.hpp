@@ -16,9 +16,18 @@
 // nearest-neighbour structure draws pivots from its own RNG, which changes its
 // layout but not the (exact) neighbours it returns.
 //
-// Neighbourhood: OMPL's RRT* rewires over the k = k_rrt log(n) nearest nodes (or a
-// radius capped at the steer range), so PUTN's fixed 1 m neighbour radius cannot be
-// set; k-nearest with OMPL's default rewire factor is used.
+// Neighbourhood: OMPL's k-nearest RRT* chooses parents and rewires only among the
+// k = k_rrt log(n) nearest nodes that are closer than the steer range (RRTstar.cpp
+// tests distance < maxDistance_ for both), so the range is also the rewiring radius.
+// PUTN steers 0.3-0.4 m but rewires within 1 m; a 1 m range is used for both. With
+// a 0.35 m range the rewiring is too local: on hilliness the first solution (over a
+// > 40 deg face, cost about 7000) was still kept after 20000 iterations, because the
+// cheap route up the ramp has to take over a long chain of nodes grown down from the
+// hill top one parent at a time.
+//
+// Budget: 10000 iterations. Measured on hilliness's default task (steer 1 m), seeds
+// 1-5: every path avoids the faces (max slope 27-28 deg) at PUTN costs 33.7-35.5;
+// at 4000 iterations seeds still keep a face path, at 15000 the costs drop to 32.8-33.6.
 #include <cstdint>
 #include <string>
 
@@ -29,9 +38,9 @@
 namespace capbench {
 
 struct PfRrtConfig {
-  double steer_m = 0.35;          // [m] RRT* range (PUTN: step 0.3-0.4)
+  double steer_m = 1.0;           // [m] RRT* range = rewiring radius (PUTN: step 0.3-0.4, radius 1)
   double goal_bias = 0.15;        // probability of sampling the goal (PUTN)
-  int iterations = 4000;          // RRT* iterations per query (the budget)
+  int iterations = 10000;         // RRT* iterations per query (the budget)
   bool stop_at_first_solution = false;  // return the first exact solution instead
   double rewire_factor = 1.1;     // OMPL's k_rrt scale
   double goal_tolerance_m = 0.2;  // [m]
