@@ -45,6 +45,15 @@ std::vector<CellComparison> compare_tables(const ResultTable& cur, const ResultT
       continue;
     }
     const Cell& cc = it->second;
+    if (cc.episodes < rc.episodes) {
+      // A partial run (one shard, an interrupted sweep): its means are over other
+      // repetitions than the reference's, so comparing them would mislead.
+      c.verdict = "missing";
+      c.reasons.push_back("only " + std::to_string(cc.episodes) + " of the reference's " + std::to_string(rc.episodes) +
+                          " episodes in the current run");
+      out.push_back(c);
+      continue;
+    }
     // Rates compared as counts over episodes, so that 4/5 vs 8/10 is no drop.
     if (cc.success_rate() + tol.success_drop + 1e-12 < rc.success_rate())
       c.reasons.push_back("success " + std::to_string(cc.successes) + "/" + std::to_string(cc.episodes) + " < reference " +

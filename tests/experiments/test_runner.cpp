@@ -142,9 +142,7 @@ TEST_F(RunnerTest, KilledRunResumesToTheSameTable) {
   EXPECT_NE(again.err.find("0 episodes run"), std::string::npos) << again.err;
 }
 
-// KNOWN FAILURE (issue 8, open): comparing a one-shard merge with the full run reports
-// Upsilon regressions instead of the missing cells; compare must list missing cells.
-TEST_F(RunnerTest, DISABLED_TwoShardsMergedEqualOneRun) {
+TEST_F(RunnerTest, TwoShardsMergedEqualOneRun) {
   const auto s0 = run_cli("run " + exp_ + " --out " + d_.file("s0") + " --shard 0/2 --jobs 1 --no-table");
   const auto s1 = run_cli("run " + exp_ + " --out " + d_.file("s1") + " --shard 1/2 --jobs 1 --no-table");
   ASSERT_EQ(s0.code, 0) << s0.err;
