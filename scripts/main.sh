@@ -20,24 +20,9 @@ done
 experiment=experiments/table1.yaml
 run_dir=build/runs/table1
 mkdir -p build
-if ! "$bin" run "$experiment" --out "$run_dir" --dry-run 2>build/table1-check.err; then
-  if ! grep -q "unknown local planner" build/table1-check.err; then
-    cat build/table1-check.err >&2
-    exit 2
-  fi
-  # The baselines are not in the planner factory yet: run the rows it knows, and
-  # say so (the table then lacks the other rows).
-  echo "main.sh: $(cat build/table1-check.err)" >&2
-  echo "main.sh: running only the planners the factory knows; the other rows of Table I are missing" >&2
-  known=$(sed -n 's/.*(known: \([^)]*\)).*/\1/p' build/table1-check.err)
-  experiment=build/table1-known-planners.yaml
-  # Same folder depth as experiments/, so the relative world path still resolves.
-  awk -v known="$known" '
-    BEGIN { n = split(known, k, ", "); for (i = 1; i <= n; i++) ok[k[i]] = 1 }
-    /^  - \{planner: / { p = $3; sub(",", "", p); if (!(p in ok)) next }
-    { print }' experiments/table1.yaml > "$experiment"
-  run_dir=build/runs/table1-known
-fi
+# Validate the experiment file before any episode runs (exit 2 with one line if bad);
+# --resume continues an interrupted run instead of starting over.
+"$bin" run "$experiment" --out "$run_dir" --dry-run >/dev/null
 "$bin" run "$experiment" --out "$run_dir" --resume --no-table
 
 out=results/table1
