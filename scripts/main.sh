@@ -23,6 +23,11 @@ mkdir -p build
 # Validate the experiment file before any episode runs (exit 2 with one line if bad);
 # --resume continues an interrupted run instead of starting over.
 "$bin" run "$experiment" --out "$run_dir" --dry-run >/dev/null
+# Resume only a run that this same revision started: episodes of older code are stale.
+rev=$(git rev-parse HEAD 2>/dev/null || echo unknown)
+if [ -f "$run_dir/run.json" ] && ! grep -q "\"git_revision\": \"$rev\"" "$run_dir/run.json"; then
+  rm -rf "$run_dir"
+fi
 "$bin" run "$experiment" --out "$run_dir" --resume --no-table
 
 out=results/table1
