@@ -301,8 +301,7 @@ void HybridAStarConfig::set(const std::string& key, const std::string& value) {
     param::unknown("hybrid_astar", key,
                    "heading_bins, xy_resolution_m, step_m, min_turn_radius_m, arcs_per_side, turn_in_place, "
                    "turn_in_place_step_deg, turn_in_place_cost_m_per_rad, arc_cost_factor, max_slope_deg, "
-                   "slope_window_m, w_slope, w_roughness, roughness_ref_m, "
-                   "collision_margin_m, collision_step_m, "
+                   "slope_window_m, w_slope, w_roughness, roughness_ref_m, collision_margin_m, collision_step_m, "
                    "heuristic_resolution_m, heuristic_weight, analytic_distance_m, analytic_interval, "
                    "analytic_allow_reverse, goal_tolerance_m, max_expansions, path_spacing_m");
 }
