@@ -10,6 +10,7 @@
 #include <variant>
 
 #include "capbench/planners/cap_terms.hpp"
+#include "capbench/planners/local_goal.hpp"
 #include "capbench/planners/se2_to_se3.hpp"
 #include "capbench/planners/stability.hpp"
 #include "capbench/planners/teb_terms.hpp"
@@ -229,24 +230,11 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
   const GroundNormalField field(*pb.map, cfg_.gnf);
   field_ms_ = ms_since(t0);
 
-  // A local planner sees only its map: a goal beyond it becomes the point where the
-  // line robot -> goal leaves the map (goal_margin inside the edge), heading free.
-  const GridGeometry& g = pb.map->geometry();
-  const double m = std::min({cfg_.goal_margin, 0.5 * g.size_x() - 1e-6, 0.5 * g.size_y() - 1e-6});
-  const double x0 = g.origin_x + m, x1 = g.x_max() - m, y0 = g.origin_y + m, y1 = g.y_max() - m;
-  goal_clamped_ = !(pb.goal_x >= x0 && pb.goal_x <= x1 && pb.goal_y >= y0 && pb.goal_y <= y1);
-  local_goal_ = {pb.goal_x, pb.goal_y, pb.goal_yaw.value_or(0.0)};
-  if (goal_clamped_) {
-    const double dx = pb.goal_x - s.pose.x, dy = pb.goal_y - s.pose.y;
-    double t = 1.0;
-    if (dx > 0) t = std::min(t, (x1 - s.pose.x) / dx);
-    if (dx < 0) t = std::min(t, (x0 - s.pose.x) / dx);
-    if (dy > 0) t = std::min(t, (y1 - s.pose.y) / dy);
-    if (dy < 0) t = std::min(t, (y0 - s.pose.y) / dy);
-    t = std::max(0.0, t);
-    local_goal_.x = std::clamp(s.pose.x + t * dx, x0, x1);
-    local_goal_.y = std::clamp(s.pose.y + t * dy, y0, y1);
-  }
+  // A goal beyond the local map becomes the point where the line robot -> goal leaves
+  // it (goal_margin inside the edge), heading free.
+  const LocalGoal lg = clamp_goal_to_map(*pb.map, s.pose, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin);
+  local_goal_ = lg.goal;
+  goal_clamped_ = lg.clamped;
   const bool yaw_fixed = pb.goal_yaw.has_value() && !goal_clamped_;
 
   const auto t1 = std::chrono::steady_clock::now();
