@@ -17,8 +17,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    // --help and --version print their text; a bad command line is one line, as every
+    // other bad input is (CLI11's own report adds a second "Run with --help" line).
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "capbench: error: <cli>: " << e.what() << " (see capbench --help)\n";
+    return 2;
   } catch (const capbench::InputError& e) {
     std::cerr << "capbench: error: " << e.what() << "\n";
     return 2;

@@ -1,0 +1,9 @@
+name: e
+seed: 1
+repetitions: 1
+worlds:
+  - {file: ../../../experiments/worlds/smoke_hill.yaml}
+global_sources:
+  - {source: none}
+planners:
+  - {planner: cap, set: {cap.v_max: fast}}

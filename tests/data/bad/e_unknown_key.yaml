@@ -1,0 +1,10 @@
+name: e
+repetitons: 2
+seed: 1
+repetitions: 1
+worlds:
+  - {file: ../../../experiments/worlds/smoke_hill.yaml}
+global_sources:
+  - {source: none}
+planners:
+  - {planner: cap}

@@ -1,0 +1,2 @@
+name: r
+"wheel\ncount": 4

@@ -1,0 +1,3 @@
+name: r
+mass: 62.0
+wheel_count: 4

@@ -1,0 +1,3 @@
+name: w
+tasks:
+  - {name: default, start: [1, 1, 0], goal: [5, 5]}

@@ -1,0 +1,6 @@
+name: w
+terrain: {generator: plane, size: [10, 10], resolution: 0.1}
+obstacles:
+  - {x: 3, y: 3, radius: -0.2}
+tasks:
+  - {name: default, start: [1, 1, 0], goal: [5, 5]}

@@ -1,0 +1,4 @@
+name: w
+terrain: {generator: moon, size: [10, 10], resolution: 0.1}
+tasks:
+  - {name: default, start: [1, 1, 0], goal: [5, 5]}
