@@ -15,8 +15,9 @@ namespace tt = teb_terms;
 // Compares the Jacobians of AutoDiff and central differences at `x` (one vector per block).
 template <typename Functor, int R, int... N>
 void check(const Functor& f, std::vector<std::vector<double>> x, double tol = 1e-6) {
-  ceres::AutoDiffCostFunction<Functor, R, N...> ad(new Functor(f), ceres::DO_NOT_TAKE_OWNERSHIP);
-  ceres::NumericDiffCostFunction<Functor, ceres::CENTRAL, R, N...> nd(new Functor(f), ceres::DO_NOT_TAKE_OWNERSHIP);
+  // Each cost function owns (and deletes) its copy of the functor.
+  ceres::AutoDiffCostFunction<Functor, R, N...> ad(new Functor(f));
+  ceres::NumericDiffCostFunction<Functor, ceres::CENTRAL, R, N...> nd(new Functor(f));
   constexpr std::array<int, sizeof...(N)> sizes = {N...};
   std::vector<const double*> params;
   for (auto& b : x) params.push_back(b.data());
