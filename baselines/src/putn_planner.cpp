@@ -40,7 +40,8 @@ baseline_util::Fields putn_fields(PutnConfig& c) {
           {"smooth_iterations", &c.smooth_iterations},
           {"tau_gain", &c.tau_gain},
           {"v_ref_min", &c.v_ref_min},
-          {"goal_margin", &c.goal_margin}};
+          {"goal_margin", &c.goal_margin},
+          {"goal_search_m", &c.goal_search_m}};
 }
 
 // Slope [rad] of the ground along heading yaw at (x, y); 0 off the map.
@@ -172,6 +173,7 @@ void PutnConfig::validate() const {
   pos("v_ref_min", v_ref_min);
   if (v_ref_min > m.v_max) fail("v_ref_min", v_ref_min, "must be <= v_max");
   nonneg("goal_margin", goal_margin);
+  nonneg("goal_search_m", goal_search_m);
   try {
     tree.validate();
   } catch (const InputError& e) {
@@ -219,7 +221,18 @@ PlanResult PutnPlanner::plan(const PlanningProblem& pb) {
   } else {
     if (tree_path_.empty() || calls_ % cfg_.tree_replan_every == 0) {
       const auto lg = baseline_util::clamp_goal_to_map(map, robot, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin);
-      const GlobalPlanResult tr = rrt_->plan(map, robot, lg.goal.x, lg.goal.y);
+      // PF-RRT*'s own goal test (the robot's circumradius plus its clearance margin):
+      // a clamped goal that fails it is only a point on the way, so a free one near it
+      // serves; a real goal inside the map is kept, and fails if it is blocked.
+      const double need = 0.5 * std::hypot(robot_.body_length, robot_.body_width) + cfg_.tree.clearance_margin_m;
+      Pose2 goal = lg.goal;
+      if (lg.clamped) {
+        const auto c = baseline_util::free_goal_candidates(
+            map, robot, lg.goal, cfg_.goal_margin, cfg_.goal_search_m, 1,
+            [&](double x, double y) { return map.contains(x, y) && map.clearance(x, y) > need; });
+        if (!c.empty()) goal = c.front();
+      }
+      const GlobalPlanResult tr = rrt_->plan(map, robot, goal.x, goal.y);
       ++tree_plans_;
       res.iterations = static_cast<int>(rrt_->last_stats().iterations);
       if (tr.status == PlanStatus::kOk && tr.path.poses.size() >= 2) {

@@ -101,6 +101,50 @@ LocalGoal clamp_goal_to_map(const TerrainMap& map, const Pose2& robot, double go
   return out;
 }
 
+std::vector<Pose2> free_goal_candidates(const TerrainMap& map, const Pose2& robot, const Pose2& goal, double margin,
+                                        double radius, std::size_t max_count,
+                                        const std::function<bool(double x, double y)>& free) {
+  std::vector<Pose2> out;
+  if (max_count == 0) return out;
+  const auto headed = [&](double x, double y) {
+    const double dx = x - robot.x, dy = y - robot.y;
+    return Pose2{x, y, dx * dx + dy * dy > 1e-12 ? std::atan2(dy, dx) : goal.yaw};
+  };
+  if (free(goal.x, goal.y)) out.push_back(goal);
+  if (out.size() >= max_count || !(radius > 0.0)) return out;
+  const GridGeometry& g = map.geometry();
+  const double m = std::min({margin, 0.5 * g.size_x() - 1e-6, 0.5 * g.size_y() - 1e-6});
+  const double x0 = g.origin_x + m, x1 = g.x_max() - m, y0 = g.origin_y + m, y1 = g.y_max() - m;
+  struct Sample {
+    double d2;
+    int i, j;
+  };
+  std::vector<Sample> samples;
+  const int i_lo = std::max(0, static_cast<int>(std::floor((goal.x - radius - g.origin_x) / g.resolution)));
+  const int i_hi = std::min(g.nx - 1, static_cast<int>(std::ceil((goal.x + radius - g.origin_x) / g.resolution)));
+  const int j_lo = std::max(0, static_cast<int>(std::floor((goal.y - radius - g.origin_y) / g.resolution)));
+  const int j_hi = std::min(g.ny - 1, static_cast<int>(std::ceil((goal.y + radius - g.origin_y) / g.resolution)));
+  for (int j = j_lo; j <= j_hi; ++j)
+    for (int i = i_lo; i <= i_hi; ++i) {
+      const double x = g.x_of(i), y = g.y_of(j);
+      if (x < x0 || x > x1 || y < y0 || y > y1) continue;
+      const double d2 = (x - goal.x) * (x - goal.x) + (y - goal.y) * (y - goal.y);
+      if (d2 <= radius * radius && d2 > 0.0) samples.push_back({d2, i, j});
+    }
+  // A stable order on (distance, j, i) keeps the choice independent of the sort's
+  // implementation, so runs repeat bitwise.
+  std::sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) {
+    if (a.d2 != b.d2) return a.d2 < b.d2;
+    return a.j != b.j ? a.j < b.j : a.i < b.i;
+  });
+  for (const Sample& s : samples) {
+    if (out.size() >= max_count) break;
+    const double x = g.x_of(s.i), y = g.y_of(s.j);
+    if (free(x, y)) out.push_back(headed(x, y));
+  }
+  return out;
+}
+
 }  // namespace baseline_util
 
 TebConfig TebPlannerConfig::teb_defaults() {
@@ -151,12 +195,18 @@ void TebPlannerConfig::validate() const {
     s << goal_margin << ": must be >= 0";
     throw InputError("<config>", "teb.goal_margin", s.str());
   }
+  if (!(std::isfinite(goal_search_m) && goal_search_m >= 0.0)) {
+    std::ostringstream s;
+    s << goal_search_m << ": must be >= 0";
+    throw InputError("<config>", "teb.goal_search_m", s.str());
+  }
 }
 
 void TebPlannerConfig::set(const std::string& key, const std::string& value) {
   TebPlannerConfig copy = *this;
   auto f = baseline_util::teb_fields(copy.teb);
   f.emplace_back("goal_margin", &copy.goal_margin);
+  f.emplace_back("goal_search_m", &copy.goal_search_m);
   baseline_util::set_field(f, "teb", key, value);
   try {
     copy.validate();
@@ -170,6 +220,7 @@ std::vector<baseline_util::FieldValue> TebPlannerConfig::values() const {
   TebPlannerConfig copy = *this;
   auto f = baseline_util::teb_fields(copy.teb);
   f.emplace_back("goal_margin", &copy.goal_margin);
+  f.emplace_back("goal_search_m", &copy.goal_search_m);
   return baseline_util::field_values(f);
 }
 
@@ -181,6 +232,14 @@ PlanResult TebPlanner::plan(const PlanningProblem& pb) {
   const auto lg = baseline_util::clamp_goal_to_map(*pb.map, pb.state.pose, pb.goal_x, pb.goal_y, pb.goal_yaw,
                                                    cfg_.goal_margin);
   local_goal_ = lg.goal;
+  if (lg.clamped) {
+    const TerrainMap& map = *pb.map;
+    const double need = cfg_.teb.min_obstacle_dist + map.geometry().resolution;
+    const auto c = baseline_util::free_goal_candidates(
+        map, pb.state.pose, lg.goal, cfg_.goal_margin, cfg_.goal_search_m, 1,
+        [&](double x, double y) { return map.contains(x, y) && map.clearance(x, y) > need; });
+    if (!c.empty()) local_goal_ = c.front();
+  }
   const bool yaw_fixed = pb.goal_yaw.has_value() && !lg.clamped;
   core_.initialise(pb.state, local_goal_, yaw_fixed);
   const TebSolveInfo info = core_.optimise(pb, yaw_fixed, nullptr);

@@ -29,6 +29,7 @@ baseline_util::Fields uneven_fields(UnevenConfig& c) {
   f.emplace_back("w_terrain", &c.w_terrain);
   f.emplace_back("goal_margin", &c.goal_margin);
   f.emplace_back("subgoal_reach_m", &c.subgoal_reach_m);
+  f.emplace_back("goal_search_m", &c.goal_search_m);
   return f;
 }
 
@@ -144,6 +145,7 @@ void UnevenConfig::validate() const {
   if (!(std::isfinite(w_terrain) && w_terrain >= 0.0)) fail("w_terrain", w_terrain, "must be >= 0");
   if (!(std::isfinite(goal_margin) && goal_margin >= 0.0)) fail("goal_margin", goal_margin, "must be >= 0");
   if (!(std::isfinite(subgoal_reach_m) && subgoal_reach_m > 0.0)) fail("subgoal_reach_m", subgoal_reach_m, "must be > 0");
+  if (!(std::isfinite(goal_search_m) && goal_search_m >= 0.0)) fail("goal_search_m", goal_search_m, "must be >= 0");
   try {
     front.validate();
   } catch (const InputError& e) {
@@ -169,7 +171,7 @@ void UnevenPlanner::reset() {
   stored_ = {};
   front_ = {};
   subgoal_ = false;
-  plans_made_ = 0;
+  plans_made_ = kept_plans_ = 0;
 }
 
 TimedTrajectory UnevenPlanner::retimed(double t) const {
@@ -200,10 +202,31 @@ PlanResult UnevenPlanner::plan(const PlanningProblem& pb) {
     const double d = std::hypot(end.x - pb.state.pose.x, end.y - pb.state.pose.y);
     need = d < cfg_.subgoal_reach_m || pb.state.t - t_plan_ >= stored_.duration();
   }
-  if (need) return plan_new(pb);
-  PlanResult res;
-  res.status = PlanStatus::kOk;
-  res.trajectory = retimed(pb.state.t);
+  if (!need) {
+    PlanResult res;
+    res.status = PlanStatus::kOk;
+    res.trajectory = retimed(pb.state.t);
+    return res;
+  }
+  // The next sub-goal's plan may fail where the current one still leads on (the front
+  // end's footprint test is stricter than the band's clearance, so a robot passing a
+  // tree can be an infeasible start for a moment): keep driving the stored plan and
+  // try again at the next call, as long as it lasts and the goal is the same.
+  const TimedTrajectory kept = stored_;
+  const GlobalPath kept_front = front_;
+  const double kept_t = t_plan_;
+  const bool kept_subgoal = subgoal_;
+  PlanResult res = plan_new(pb);
+  if (res.status != PlanStatus::kOk && !goal_moved && !kept.empty() && pb.state.t - kept_t < kept.duration()) {
+    stored_ = kept;
+    front_ = kept_front;
+    t_plan_ = kept_t;
+    subgoal_ = kept_subgoal;
+    ++kept_plans_;
+    res.status = PlanStatus::kOk;
+    res.message.clear();
+    res.trajectory = retimed(pb.state.t);
+  }
   return res;
 }
 
@@ -239,7 +262,28 @@ PlanResult UnevenPlanner::plan_new(const PlanningProblem& pb) {
     if (pts.size() < 2) pts.push_back(goal);
     goal = {pts.back().x, pts.back().y, subgoal_ ? pts.back().yaw : pb.goal_yaw.value_or(pts.back().yaw)};
   } else {
-    const GlobalPlanResult fr = astar_->plan(map, robot, goal.x, goal.y);
+    // A clamped goal is only a point on the way: where it is blocked (Hybrid A*'s goal
+    // test, or this planner's own tilt and roughness bounds), a free point near it
+    // serves. A few candidates, since the front end's steep-cell layer is its own.
+    std::vector<Pose2> goals{goal};
+    if (lg.clamped) {
+      // Hybrid A*'s blocked layer grows each tree by its slope window (the plane fit
+      // straddles the trunk), hence that window on top of its half-width test.
+      const double need = 0.5 * robot_.body_width + cfg_.front.slope_window_m + cfg_.front.collision_margin_m +
+                          2.0 * map.geometry().resolution;
+      const auto free = [&](double x, double y) {
+        if (!map.contains(x, y) || !(map.clearance(x, y) > need)) return false;
+        const TerrainSe3 t = terrain_pca(map, {x, y, std::atan2(y - robot.y, x - robot.x)}, cfg_.pca);
+        return t.ok && t.cos_xi() >= cfg_.cos_xi_min && t.sigma <= cfg_.sigma_max;
+      };
+      auto c = baseline_util::free_goal_candidates(map, robot, goal, cfg_.goal_margin, cfg_.goal_search_m, 4, free);
+      if (!c.empty()) goals = std::move(c);
+    }
+    GlobalPlanResult fr;
+    for (const Pose2& candidate : goals) {
+      fr = astar_->plan(map, robot, candidate.x, candidate.y);
+      if (fr.status != PlanStatus::kInfeasibleStart) break;
+    }
     if (fr.status != PlanStatus::kOk) {
       res.status = fr.status;
       res.message = "front end (Hybrid A*): " + fr.message;

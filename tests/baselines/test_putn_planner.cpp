@@ -10,6 +10,7 @@
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/world.hpp"
 #include "local_world.hpp"
+#include "moving_map.hpp"
 
 namespace capbench {
 namespace {
@@ -82,6 +83,40 @@ TEST(PutnPlanner, ClosedKinematicLoopReachesTheGoalClearOfTrees) {
   t.dt.assign(visited.size() - 1, 0.1);
   EXPECT_GT(min_clearance(map, t), 0.35);
   EXPECT_GT(putn.tree_plans(), 10);  // re-planned its tree every call
+}
+
+// The defect of the first version: target only, the goal beyond the local map was
+// clamped into a tree, PF-RRT* rejected that goal (infeasible_start) at every replan
+// and the robot never moved.
+TEST(PutnPlanner, ClampedGoalInsideATreeMovesToAFreePoint) {
+  const TerrainMap map = forest_map(-4, -4, 8, {{3.7, 0.0, 0.2}});  // the clamp point of goal (10, 0)
+  PutnPlanner putn(RobotSpec{});
+  const PlanResult r = putn.plan(problem(map, 10.0, 0.0));
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  ASSERT_GE(putn.smoothed_path().size(), 2u);
+  const Pose2& end = putn.smoothed_path().back();
+  const double need = 0.5 * std::hypot(RobotSpec{}.body_length, RobotSpec{}.body_width);
+  EXPECT_GT(map.clearance(end.x, end.y), need);
+  EXPECT_LE(std::hypot(end.x - 3.7, end.y), putn.config().goal_search_m + 0.3);
+  EXPECT_GT(end.x, 2.0);  // still on the way to the goal
+  // With the search switched off the blocked goal is kept, and PF-RRT* refuses it.
+  PutnConfig off;
+  off.goal_search_m = 0.0;
+  PutnPlanner kept(RobotSpec{}, off);
+  EXPECT_EQ(kept.plan(problem(map, 10.0, 0.0)).status, PlanStatus::kInfeasibleStart);
+}
+
+TEST(PutnPlanner, TargetOnlyFlatWorldWithScatteredTreesReachesTheGoalOnAMovingMap) {
+  const Heightfield world = testing::flat_forest(16.0, testing::trees_on_the_clamp_point());
+  PutnPlanner putn(RobotSpec{});
+  const auto run = testing::roll_out_moving(putn, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
+  EXPECT_EQ(run.first_status, PlanStatus::kOk);
+  EXPECT_TRUE(run.reached) << "ended at " << run.visited.back().x << ", " << run.visited.back().y;
+  const TerrainMap whole(world);
+  TimedTrajectory t;
+  t.poses = run.visited;
+  t.dt.assign(run.visited.size() - 1, 0.1);
+  EXPECT_GT(min_clearance(whole, t), 0.35);
 }
 
 TEST(PutnPlanner, FollowsAGivenGlobalPathWithoutATree) {

@@ -9,6 +9,7 @@
 #include "capbench/planners/teb_terms.hpp"
 #include "capbench/worlds/error.hpp"
 #include "local_world.hpp"
+#include "moving_map.hpp"
 
 namespace capbench {
 namespace {
@@ -253,6 +254,22 @@ TEST(TebPlanner, GoalBeyondTheMapIsClampedAndDeterministic) {
     EXPECT_EQ(ra.trajectory.poses[k].x, rb.trajectory.poses[k].x);
     EXPECT_EQ(ra.trajectory.poses[k].y, rb.trajectory.poses[k].y);
   }
+}
+
+// Target only, TEB's straight band to the clamped goal, even where that goal falls
+// inside a tree (the band ends there, the obstacle term bends it): the same moving
+// map as the PUTN-like and Uneven-like tests.
+TEST(TebPlanner, TargetOnlyFlatWorldWithScatteredTreesReachesTheGoalOnAMovingMap) {
+  const Heightfield world = testing::flat_forest(16.0, testing::trees_on_the_clamp_point());
+  TebPlanner teb;
+  const auto run = testing::roll_out_moving(teb, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
+  EXPECT_EQ(run.failures, 0);
+  EXPECT_TRUE(run.reached) << "ended at " << run.visited.back().x << ", " << run.visited.back().y;
+  const TerrainMap whole(world);
+  TimedTrajectory t;
+  t.poses = run.visited;
+  t.dt.assign(run.visited.size() - 1, 0.1);
+  EXPECT_GT(min_clearance(whole, t), 0.3);
 }
 
 TEST(TebPlanner, ConfigErrorsNameTheField) {

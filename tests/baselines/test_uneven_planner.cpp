@@ -11,6 +11,7 @@
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/world.hpp"
 #include "local_world.hpp"
+#include "moving_map.hpp"
 
 namespace capbench {
 namespace {
@@ -73,6 +74,40 @@ TEST(UnevenPlanner, FlatWorldWithTreesFeasibleFromItsOwnFrontEnd) {
   max_rates(t, &v, &w);
   EXPECT_LT(v, 0.8 + 0.03);
   EXPECT_FALSE(up.stored_end_is_subgoal());
+}
+
+// The defect of the first version: target only, the goal beyond the local map was
+// clamped into a tree, Hybrid A* rejected that goal (infeasible_start) and the robot
+// never moved.
+TEST(UnevenPlanner, ClampedGoalInsideATreeMovesToAFreePoint) {
+  const TerrainMap map = forest_map(-4, -4, 8, {{3.7, 0.0, 0.2}});  // the clamp point of goal (10, 0)
+  UnevenPlanner up(RobotSpec{});
+  const PlanResult r = up.plan(problem(map, 10.0, 0.0));
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  EXPECT_TRUE(up.stored_end_is_subgoal());
+  const Pose2& end = up.front_path().poses.back();
+  EXPECT_GT(map.clearance(end.x, end.y), 0.5 * RobotSpec{}.body_width);
+  EXPECT_LE(std::hypot(end.x - 3.7, end.y), up.config().goal_search_m + 0.35);
+  EXPECT_GT(end.x, 2.0);
+  EXPECT_GT(min_clearance(map, r.trajectory), 0.35);
+  UnevenConfig off;
+  off.goal_search_m = 0.0;
+  UnevenPlanner kept(RobotSpec{}, off);
+  EXPECT_EQ(kept.plan(problem(map, 10.0, 0.0)).status, PlanStatus::kInfeasibleStart);
+}
+
+TEST(UnevenPlanner, TargetOnlyFlatWorldWithScatteredTreesReachesTheGoalOnAMovingMap) {
+  const Heightfield world = testing::flat_forest(16.0, testing::trees_on_the_clamp_point());
+  UnevenPlanner up(RobotSpec{});
+  const auto run = testing::roll_out_moving(up, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
+  EXPECT_EQ(run.first_status, PlanStatus::kOk);
+  EXPECT_TRUE(run.reached) << "ended at " << run.visited.back().x << ", " << run.visited.back().y;
+  EXPECT_GT(up.plans_made(), 1);  // sub-goals at the map edge
+  const TerrainMap whole(world);
+  TimedTrajectory t;
+  t.poses = run.visited;
+  t.dt.assign(run.visited.size() - 1, 0.1);
+  EXPECT_GT(min_clearance(whole, t), 0.35);
 }
 
 TEST(UnevenPlanner, PlansOnceAndRetimesTheStoredTrajectory) {

@@ -67,6 +67,9 @@ struct PutnConfig {
   double tau_gain = 1.0;       // v_ref = v_max (1 - tau_gain tau)
   double v_ref_min = 0.2;      // [m/s]
   double goal_margin = 0.3;    // [m] goals outside the local map are clamped this far inside
+  // [m] target only: a clamped goal too close to a tree for PF-RRT* moves to the nearest
+  // free sample within this radius (baseline_util::free_goal_candidates); 0 keeps it.
+  double goal_search_m = 2.0;
   std::uint64_t seed = 1;      // PF-RRT*'s seed
 
   PutnConfig();  // a smaller tree budget for 10 Hz re-planning than the global source's

@@ -7,6 +7,7 @@
 //
 // Also home of the small helpers the three local baselines share (goal clamping to the
 // local map, problem checks, KEY=VALUE fields).
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -51,6 +52,18 @@ struct LocalGoal {
 LocalGoal clamp_goal_to_map(const TerrainMap& map, const Pose2& robot, double goal_x, double goal_y,
                             std::optional<double> goal_yaw, double margin);
 
+// Where a clamped goal may go when the front end cannot take it (a tree or a steep
+// face where the line robot -> goal leaves the map): the goal itself if `free`, then
+// the map's samples at least `margin` [m] inside its edge and within `radius` [m] of
+// the goal that pass `free`, nearest first (ties in grid order), at most `max_count`,
+// each headed along the bearing from the robot. Empty when none is free. Without it a
+// front end that rejects a blocked goal fails at every replan while the robot stands
+// still, although the real goal lies beyond the map and any free point on the way
+// would do.
+std::vector<Pose2> free_goal_candidates(const TerrainMap& map, const Pose2& robot, const Pose2& goal, double margin,
+                                        double radius, std::size_t max_count,
+                                        const std::function<bool(double x, double y)>& free);
+
 }  // namespace baseline_util
 
 struct TebPlannerConfig {
@@ -65,6 +78,13 @@ struct TebPlannerConfig {
   static TebConfig teb_defaults();
   TebConfig teb = teb_defaults();
   double goal_margin = 0.3;  // [m] goals outside the local map are clamped this far inside
+  // [m] a clamped goal closer to an obstacle than min_obstacle_dist moves to the nearest
+  // sample clear of it within this radius (baseline_util::free_goal_candidates); 0 keeps
+  // it. A band ending inside a trunk threads it, and at the trunk's centre the obstacle
+  // term has no sideways gradient, so the band stays there (measured: the robot drove
+  // into a tree on the line where the first local map ends). TEB on a robot never sees
+  // this: its local goal is a point of a global plan, which keeps clear of obstacles.
+  double goal_search_m = 2.0;
 
   // "default" (above) or "scout": the CAP authors' TEB settings for the Scout
   // (max_vel_x 0.6, max_vel_theta 0.2, acc_lim 0.25 linear and angular, footprint

@@ -48,6 +48,10 @@ struct UnevenConfig {
   double w_terrain = 1000.0;    // weight of the two terrain hinges
   double goal_margin = 0.3;     // [m] goals outside the local map are clamped this far inside
   double subgoal_reach_m = 1.0; // [m] replan for the next sub-goal this close to a clamped end
+  // [m] target only: a clamped goal the front end cannot take (a tree, or ground beyond
+  // cos_xi_min / sigma_max) moves to the nearest free sample within this radius
+  // (baseline_util::free_goal_candidates); 0 keeps it.
+  double goal_search_m = 2.0;
   HybridAStarConfig front;      // keys "front.<key>" (HybridAStarConfig::set)
 
   // KEY=VALUE without "uneven."; throws InputError("<cli>", "uneven.KEY", rule).
@@ -71,6 +75,8 @@ class UnevenPlanner final : public LocalPlanner {
   const GlobalPath& front_path() const { return front_; }
   int plans_made() const { return plans_made_; }
   bool stored_end_is_subgoal() const { return subgoal_; }
+  // Calls at which a new plan failed and the stored one, still running, was kept.
+  int kept_plans() const { return kept_plans_; }
 
  private:
   PlanResult plan_new(const PlanningProblem& pb);
@@ -85,7 +91,7 @@ class UnevenPlanner final : public LocalPlanner {
   double t_plan_ = 0.0;
   double goal_x_ = 0.0, goal_y_ = 0.0;
   bool subgoal_ = false;
-  int plans_made_ = 0;
+  int plans_made_ = 0, kept_plans_ = 0;
 };
 
 }  // namespace capbench
