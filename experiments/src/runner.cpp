@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -24,7 +25,6 @@
 #include "capbench/experiments/episode_output.hpp"
 #include "capbench/experiments/planner_factory.hpp"
 #include "capbench/experiments/provenance.hpp"
-#include "capbench/experiments/snapshots.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/terrain_map.hpp"
 
@@ -122,7 +122,34 @@ void write_world_maps(const fs::path& dir, const ExperimentWorld& ew, const Terr
   write_text_atomic((dir / (stem + ".json")).string(), j.dump(2) + "\n");
 }
 
-class Runner {
+// The hand-over between an episode's thread and the worker that waits for it with the
+// wall-clock limit: whichever first claims the episode writes its folder.
+struct EpisodeGuard {
+  enum State { kRunning, kWriting, kDone, kAbandoned };
+  std::mutex m;
+  std::condition_variable cv;
+  State state = kRunning;
+  std::string status, error;  // error: writing failed (fatal for the sweep)
+  bool success = false;
+
+  // Called by the episode's thread before it writes: false if the worker gave up on it.
+  bool begin_writing() {
+    std::lock_guard<std::mutex> lk(m);
+    if (state == kAbandoned) return false;
+    state = kWriting;
+    return true;
+  }
+};
+
+// A runner status written without running the episode (the wall-clock limit).
+struct ForcedStatus {
+  std::string status, detail;
+};
+
+// Owned by shared pointers, and holding copies of the experiment and the options: a
+// hung episode's thread, abandoned past the wall-clock limit, may still wake up after
+// run_experiment has returned, and must find everything it refers to alive.
+class Runner : public std::enable_shared_from_this<Runner> {
  public:
   Runner(const Experiment& e, const RunOptions& opt) : e_(e), opt_(opt), out_(opt.out_dir), hash_(e.hash()) {}
 
@@ -262,22 +289,65 @@ class Runner {
     return entry;
   }
 
-  void run_one(const EpisodeSpec& s) {
-    std::string status;
-    bool success = false;
-    try {
-      status = run_and_write(s, &success);
-    } catch (const std::exception& ex) {
-      // Only writing can fail here; stop the sweep, finished episodes stay valid.
-      std::lock_guard<std::mutex> lk(progress_m_);
-      if (!fatal_flag_) fatal_ = "episode " + s.id + ": " + ex.what();
-      fatal_flag_ = true;
-      return;
-    }
-    report(s, status, success);
+  double wall_limit_s() const {
+    if (opt_.episode_wall_limit_s > 0) return opt_.episode_wall_limit_s;
+    return std::max(1800.0, 60.0 * e_.episode.timeout_s);
   }
 
-  std::string run_and_write(const EpisodeSpec& s, bool* success) {
+  // Runs the episode on a thread of its own and waits at most the wall-clock limit; a
+  // thread still running then is left behind (nothing can stop a hung planner safely)
+  // and the episode is written with status "timeout".
+  void run_one(const EpisodeSpec& s) {
+    auto guard = std::make_shared<EpisodeGuard>();
+    std::thread worker([self = shared_from_this(), s, guard] {
+      std::string status, error;
+      bool success = false;
+      try {
+        status = self->run_and_write(s, &success, guard.get(), nullptr);
+      } catch (const std::exception& ex) {
+        error = ex.what();
+      }
+      std::lock_guard<std::mutex> lk(guard->m);
+      if (guard->state == EpisodeGuard::kAbandoned) return;
+      guard->state = EpisodeGuard::kDone;
+      guard->status = status;
+      guard->error = error;
+      guard->success = success;
+      guard->cv.notify_all();
+    });
+    std::unique_lock<std::mutex> lk(guard->m);
+    const auto limit = std::chrono::duration<double>(wall_limit_s());
+    if (!guard->cv.wait_for(lk, limit, [&] { return guard->state != EpisodeGuard::kRunning; })) {
+      guard->state = EpisodeGuard::kAbandoned;
+      lk.unlock();
+      worker.detach();
+      std::ostringstream why;
+      why << "wall-clock limit of " << wall_limit_s() << " s exceeded (a hung planner?): the episode was abandoned";
+      const ForcedStatus forced{kWallTimeout, why.str()};
+      bool success = false;
+      try {
+        report(s, run_and_write(s, &success, nullptr, &forced), false);
+      } catch (const std::exception& ex) {
+        fail(s, ex.what());
+      }
+      return;
+    }
+    guard->cv.wait(lk, [&] { return guard->state == EpisodeGuard::kDone; });
+    lk.unlock();
+    worker.join();
+    // Only writing can fail here; stop the sweep, finished episodes stay valid.
+    if (!guard->error.empty()) return fail(s, guard->error);
+    report(s, guard->status, guard->success);
+  }
+
+  void fail(const EpisodeSpec& s, const std::string& what) {
+    std::lock_guard<std::mutex> lk(progress_m_);
+    if (!fatal_flag_) fatal_ = "episode " + s.id + ": " + what;
+    fatal_flag_ = true;
+  }
+
+  // guard: null when the worker writes a forced status itself.
+  std::string run_and_write(const EpisodeSpec& s, bool* success, EpisodeGuard* guard, const ForcedStatus* forced) {
     const ExperimentWorld& ew = e_.worlds[s.world];
     const ExperimentGlobal& g = e_.globals[s.global];
     const ExperimentPlanner& pl = e_.planners[s.planner];
@@ -311,12 +381,17 @@ class Runner {
     std::optional<std::string> own_status;  // a status of the runner's, not of the episode
     std::string detail;
     LocalPlannerInstance planner;
-    try {
-      planner = make_local_planner(pl.planner, ew.robot, pl.set);
-      p.planner_config = planner.config;
-    } catch (const std::exception& ex) {
-      own_status = kEpisodeError;
-      detail = std::string("planner construction: ") + ex.what();
+    if (forced) {
+      own_status = forced->status;
+      detail = forced->detail;
+    } else {
+      try {
+        planner = opt_.make_planner ? opt_.make_planner(pl, ew.robot) : make_local_planner(pl.planner, ew.robot, pl.set);
+        p.planner_config = planner.config;
+      } catch (const std::exception& ex) {
+        own_status = kEpisodeError;
+        detail = std::string("planner construction: ") + ex.what();
+      }
     }
     if (!own_status) {
       try {
@@ -374,6 +449,8 @@ class Runner {
     summary["global_plan"] = global_json;
     summary["timing"]["global_plan_ms"] = global_ms;
     *success = !own_status && r.success();
+    // Past the wall-clock limit the worker has written this episode already.
+    if (guard && !guard->begin_writing()) return kWallTimeout;
 
     const fs::path final_dir = out_ / "episodes" / s.id;
     const fs::path tmp = out_ / "episodes" / (".tmp-" + s.id + "-" + std::to_string(::getpid()));
@@ -394,12 +471,6 @@ class Runner {
         csv += buf;
       }
       write_text_atomic((tmp / "global_path.csv").string(), csv);
-    }
-    if (e_.snapshots.enabled()) {
-      // From the episode's own files, once written: the results cannot depend on it.
-      // One renderer at a time: each opens an EGL context, and llvmpipe uses every core.
-      std::lock_guard<std::mutex> lk(snapshot_m_);
-      take_episode_snapshots(tmp.string(), ew.world, ew.robot, e_.snapshots);
     }
     fs::remove_all(final_dir, ec);  // only a folder of another run could be there
     fs::rename(tmp, final_dir);
@@ -429,8 +500,8 @@ class Runner {
     opt_.progress->flush();
   }
 
-  const Experiment& e_;
-  const RunOptions& opt_;
+  const Experiment e_;
+  const RunOptions opt_;
   fs::path out_;
   std::string hash_;
   nlohmann::ordered_json previous_runs_ = nlohmann::ordered_json::array();
@@ -439,7 +510,6 @@ class Runner {
   std::mutex plans_m_;
   std::map<std::string, std::shared_ptr<SharedPlan>> plans_;
   std::mutex progress_m_;
-  std::mutex snapshot_m_;
   std::size_t done_ = 0, reached_ = 0, total_ = 0;
   Clock::time_point start_;
   std::atomic<bool> fatal_flag_{false};
@@ -450,7 +520,7 @@ class Runner {
 
 }  // namespace
 
-RunReport run_experiment(const Experiment& e, const RunOptions& opt) { return Runner(e, opt).run(); }
+RunReport run_experiment(const Experiment& e, const RunOptions& opt) { return std::make_shared<Runner>(e, opt)->run(); }
 
 std::vector<std::string> finished_episodes(const std::string& dir) {
   std::vector<std::string> out;

@@ -5,11 +5,13 @@
 // rule), whatever killed the run before. DIR/run.json holds the resolved
 // experiment, its hash and the provenance of every run that wrote into DIR.
 #include <cstddef>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
 #include "capbench/experiments/experiment.hpp"
+#include "capbench/experiments/planner_factory.hpp"
 #include "capbench/experiments/sweep.hpp"
 
 namespace capbench {
@@ -22,6 +24,14 @@ struct RunOptions {
   std::string command_line;  // recorded in run.json
   std::ostream* progress = nullptr;  // null: silent
   bool progress_tty = false;         // rewrite one line in place instead of printing lines
+  // Last-resort wall-clock limit of one episode [s], against a planner that hangs: an
+  // episode still running after it is written with status "timeout" (kWallTimeout) and
+  // abandoned on its thread, and the sweep goes on. Episodes that end within it do not
+  // depend on it. 0: max(1800 s, 60 x episode.timeout_s).
+  double episode_wall_limit_s = 0.0;
+  // Builds the local planner of a planner entry; empty: make_local_planner(). Lets an
+  // embedding program (or a fault-injection test) run planners of its own.
+  std::function<LocalPlannerInstance(const ExperimentPlanner&, const RobotSpec&)> make_planner;
 };
 
 struct RunReport {
@@ -41,6 +51,7 @@ RunReport run_experiment(const Experiment& e, const RunOptions& opt);
 inline constexpr const char* kGlobalPlanFailed = "global_plan_failed";
 inline constexpr const char* kInvalidStart = "invalid_start";
 inline constexpr const char* kEpisodeError = "error";
+inline constexpr const char* kWallTimeout = "timeout";  // past RunOptions::episode_wall_limit_s
 
 // Combines the outputs of shards (or partial runs) of one experiment into `out`.
 // Throws InputError when a folder has no run.json or the experiment hashes differ.
