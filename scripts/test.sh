@@ -1,9 +1,49 @@
 #!/usr/bin/env bash
-# Set-up, build and test on a fresh Debian 12 machine: the README's test command.
+# Set-up, build and test on a fresh Debian 12 machine: the README's test command and
+# what .ci/run calls. Runs every stage in turn, each in its own build folder:
+#   ci    the suite with warnings as errors (build/ci)
+#   asan  the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build/asan)
+#   fuzz  the libFuzzer targets of the worlds library (clang, build/fuzz): scripts/fuzz.sh
+#         fuzzes each for CAPBENCH_FUZZ_SECONDS (default 30). The experiment loader's
+#         fuzzer needs every library rebuilt with clang: by hand, capbench_fuzzers_all.
+# CAPBENCH_STAGES="ci asan" picks stages; CAPBENCH_PRESET=NAME runs that one preset's
+# build and tests only (the former behaviour).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-preset=${CAPBENCH_PRESET:-ci}
-cmake --preset "$preset"
-cmake --build --preset "$preset" -j2
-ctest --test-dir "build/$preset" --output-on-failure -j2 --timeout 600
+
+stages=${CAPBENCH_STAGES:-"ci asan fuzz"}
+if [ -n "${CAPBENCH_PRESET:-}" ]; then stages="$CAPBENCH_PRESET"; fi
+
+# Sanitizer reports end the process with an error; a leak report too (exit code 23).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-"detect_leaks=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-"print_stacktrace=1:halt_on_error=1"}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-"suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0"}
+
+summary=()
+stage_time() {  # name, start seconds
+  local s=$(( $(date +%s) - $2 ))
+  summary+=("$1: $((s / 60))m$((s % 60))s")
+  echo "== test.sh: stage $1 took $((s / 60))m$((s % 60))s"
+}
+
+for stage in $stages; do
+  t0=$(date +%s)
+  echo "== test.sh: stage $stage"
+  case "$stage" in
+    fuzz)
+      cmake --preset fuzz
+      # The worlds library's fuzzers; the seeds and regressions of every target,
+      # the experiment loader's included, were replayed by ctest in the stages above.
+      cmake --build --preset fuzz
+      bash scripts/fuzz.sh build/fuzz "${CAPBENCH_FUZZ_SECONDS:-30}"
+      ;;
+    *)
+      cmake --preset "$stage"
+      cmake --build --preset "$stage" -j2
+      ctest --test-dir "build/$stage" --output-on-failure -j2 --timeout 900
+      ;;
+  esac
+  stage_time "$stage" "$t0"
+done
+printf '== test.sh: %s\n' "${summary[@]}"
