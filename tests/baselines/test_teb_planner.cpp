@@ -256,20 +256,29 @@ TEST(TebPlanner, GoalBeyondTheMapIsClampedAndDeterministic) {
   }
 }
 
-// Target only, TEB's straight band to the clamped goal, even where that goal falls
-// inside a tree (the band ends there, the obstacle term bends it): the same moving
-// map as the PUTN-like and Uneven-like tests.
+// Target only, TEB's straight band to the clamped goal on the same moving map as the
+// PUTN-like and Uneven-like tests, whose first clamped goal lies inside a tree. With
+// the default (the goal kept, as CAP keeps it) the band threads that trunk; with
+// teb.goal_search_m it ends beside it and the robot passes clear of every tree.
 TEST(TebPlanner, TargetOnlyFlatWorldWithScatteredTreesReachesTheGoalOnAMovingMap) {
   const Heightfield world = testing::flat_forest(16.0, testing::trees_on_the_clamp_point());
-  TebPlanner teb;
-  const auto run = testing::roll_out_moving(teb, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
+  const TerrainMap whole(world);
+  const auto clearance = [&](const testing::MovingRun& run) {
+    TimedTrajectory t;
+    t.poses = run.visited;
+    t.dt.assign(run.visited.size() - 1, 0.1);
+    return min_clearance(whole, t);
+  };
+  TebPlanner kept;
+  const auto threaded = testing::roll_out_moving(kept, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
+  EXPECT_LT(clearance(threaded), 0.2);
+  TebPlannerConfig cfg;
+  cfg.goal_search_m = 2.0;
+  TebPlanner moved(cfg);
+  const auto run = testing::roll_out_moving(moved, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
   EXPECT_EQ(run.failures, 0);
   EXPECT_TRUE(run.reached) << "ended at " << run.visited.back().x << ", " << run.visited.back().y;
-  const TerrainMap whole(world);
-  TimedTrajectory t;
-  t.poses = run.visited;
-  t.dt.assign(run.visited.size() - 1, 0.1);
-  EXPECT_GT(min_clearance(whole, t), 0.3);
+  EXPECT_GT(clearance(run), 0.3);
 }
 
 TEST(TebPlanner, ConfigErrorsNameTheField) {

@@ -79,12 +79,14 @@ struct TebPlannerConfig {
   TebConfig teb = teb_defaults();
   double goal_margin = 0.3;  // [m] goals outside the local map are clamped this far inside
   // [m] a clamped goal closer to an obstacle than min_obstacle_dist moves to the nearest
-  // sample clear of it within this radius (baseline_util::free_goal_candidates); 0 keeps
-  // it. A band ending inside a trunk threads it, and at the trunk's centre the obstacle
-  // term has no sideways gradient, so the band stays there (measured: the robot drove
-  // into a tree on the line where the first local map ends). TEB on a robot never sees
-  // this: its local goal is a point of a global plan, which keeps clear of obstacles.
-  double goal_search_m = 2.0;
+  // sample clear of it within this radius (baseline_util::free_goal_candidates). A band
+  // ending inside a trunk threads it, and at the trunk's centre the obstacle term has
+  // no sideways gradient, so the band may stay there: measured in the simulator, with a
+  // tree where the line to the goal leaves the first 8 m local map, TEB drove into it
+  // with 0 and reached the goal with 2. Off (0) by default because CAP clamps its goal
+  // the same way without moving it, and TEB is CAP without the terrain terms: the
+  // comparison should differ in those terms only.
+  double goal_search_m = 0.0;
 
   // "default" (above) or "scout": the CAP authors' TEB settings for the Scout
   // (max_vel_x 0.6, max_vel_theta 0.2, acc_lim 0.25 linear and angular, footprint
