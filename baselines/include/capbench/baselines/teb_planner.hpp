@@ -14,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include "capbench/planners/local_goal.hpp"
 #include "capbench/planners/teb_core.hpp"
 #include "capbench/planners/types.hpp"
 
@@ -43,14 +44,9 @@ std::vector<FieldValue> field_values(const Fields& fields);
 // not finite); nullopt when it can.
 std::optional<PlanResult> check_problem(const PlanningProblem& pb);
 
-// A local planner sees only its map: a goal beyond it becomes the point where the line
-// robot -> goal leaves the map, `margin` [m] inside the edge (CAP does the same).
-struct LocalGoal {
-  Pose2 goal;
-  bool clamped = false;
-};
-LocalGoal clamp_goal_to_map(const TerrainMap& map, const Pose2& robot, double goal_x, double goal_y,
-                            std::optional<double> goal_yaw, double margin);
+// The local goal of a goal beyond the map (planners/local_goal.hpp, shared with CAP).
+using capbench::LocalGoal;
+using capbench::clamp_goal_to_map;
 
 // Where a clamped goal may go when the front end cannot take it (a tree or a steep
 // face where the line robot -> goal leaves the map): the goal itself if `free`, then
