@@ -25,6 +25,7 @@
 #include "capbench/experiments/episode_output.hpp"
 #include "capbench/experiments/planner_factory.hpp"
 #include "capbench/experiments/provenance.hpp"
+#include "capbench/experiments/snapshots.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/terrain_map.hpp"
 
@@ -472,6 +473,12 @@ class Runner : public std::enable_shared_from_this<Runner> {
       }
       write_text_atomic((tmp / "global_path.csv").string(), csv);
     }
+    if (e_.snapshots.enabled()) {
+      // From the episode's own files, once written: the results cannot depend on it.
+      // One renderer at a time: each opens an EGL context, and llvmpipe uses every core.
+      std::lock_guard<std::mutex> lk(snapshot_m_);
+      take_episode_snapshots(tmp.string(), ew.world, ew.robot, e_.snapshots);
+    }
     fs::remove_all(final_dir, ec);  // only a folder of another run could be there
     fs::rename(tmp, final_dir);
     return own_status ? *own_status : to_string(r.status);
@@ -510,6 +517,7 @@ class Runner : public std::enable_shared_from_this<Runner> {
   std::mutex plans_m_;
   std::map<std::string, std::shared_ptr<SharedPlan>> plans_;
   std::mutex progress_m_;
+  std::mutex snapshot_m_;
   std::size_t done_ = 0, reached_ = 0, total_ = 0;
   Clock::time_point start_;
   std::atomic<bool> fatal_flag_{false};
