@@ -41,7 +41,8 @@ function(capbench_test name)
     CAPBENCH_SOURCE_DIR="${CAPBENCH_SOURCE_DIR}"
     CAPBENCH_CLI_PATH="$<TARGET_FILE:capbench>")
   capbench_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "CAPBENCH_SOURCE_DIR=${CAPBENCH_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "CAPBENCH_SOURCE_DIR=${CAPBENCH_SOURCE_DIR}"
+                       LABELS ${name})
 endfunction()
 
 # capbench_test_folder(<part> DEPS ...): every test_*.cpp in the current folder becomes
