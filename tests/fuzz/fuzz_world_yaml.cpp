@@ -10,6 +10,9 @@ extern "C" int CAPBENCH_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
   return capbench::fuzz::expect_input_error([&] {
     const capbench::World w = capbench::load_world(path);
     capbench::fuzz::check_heightfield(w.ground);
-    if (w.tasks.empty()) capbench::fuzz::invariant_failed("a loaded world has no task");
+    // Tasks are optional (imported worlds have none), so an empty list is no finding.
+    for (const auto& t : w.tasks)
+      if (!w.ground.geometry().contains(t.start.x, t.start.y))
+        capbench::fuzz::invariant_failed("a task starts outside the map");
   });
 }
