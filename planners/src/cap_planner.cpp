@@ -201,30 +201,8 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
   PlanResult res;
   diag_.clear();
   field_ms_ = solve_ms_ = 0.0;
+  if (auto bad = check_problem(pb)) return *bad;
   const auto& s = pb.state;
-  if (!pb.map) {
-    res.status = PlanStatus::kInfeasibleStart;
-    res.message = "no local map";
-    return res;
-  }
-  if (!std::isfinite(s.pose.x) || !std::isfinite(s.pose.y) || !std::isfinite(s.pose.yaw) || !std::isfinite(s.v) ||
-      !std::isfinite(s.omega)) {
-    res.status = PlanStatus::kInfeasibleStart;
-    res.message = "robot state is not finite";
-    return res;
-  }
-  if (!pb.map->contains(s.pose.x, s.pose.y)) {
-    std::ostringstream m;
-    m << "robot (" << s.pose.x << ", " << s.pose.y << ") is outside the local map";
-    res.status = PlanStatus::kInfeasibleStart;
-    res.message = m.str();
-    return res;
-  }
-  if (!std::isfinite(pb.goal_x) || !std::isfinite(pb.goal_y) || (pb.goal_yaw && !std::isfinite(*pb.goal_yaw))) {
-    res.status = PlanStatus::kNoSolution;
-    res.message = "goal is not finite";
-    return res;
-  }
 
   const auto t0 = std::chrono::steady_clock::now();
   const GroundNormalField field(*pb.map, cfg_.gnf);

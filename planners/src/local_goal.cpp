@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace capbench {
 
@@ -26,6 +27,35 @@ LocalGoal clamp_goal_to_map(const TerrainMap& map, const Pose2& robot, double go
     out.goal.y = std::clamp(robot.y + t * dy, y0, y1);
   }
   return out;
+}
+
+std::optional<PlanResult> check_problem(const PlanningProblem& pb) {
+  PlanResult res;
+  const auto& s = pb.state;
+  if (!pb.map) {
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = "no local map";
+    return res;
+  }
+  if (!std::isfinite(s.pose.x) || !std::isfinite(s.pose.y) || !std::isfinite(s.pose.yaw) || !std::isfinite(s.v) ||
+      !std::isfinite(s.omega)) {
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = "robot state is not finite";
+    return res;
+  }
+  if (!pb.map->contains(s.pose.x, s.pose.y)) {
+    std::ostringstream m;
+    m << "robot (" << s.pose.x << ", " << s.pose.y << ") is outside the local map";
+    res.status = PlanStatus::kInfeasibleStart;
+    res.message = m.str();
+    return res;
+  }
+  if (!std::isfinite(pb.goal_x) || !std::isfinite(pb.goal_y) || (pb.goal_yaw && !std::isfinite(*pb.goal_yaw))) {
+    res.status = PlanStatus::kNoSolution;
+    res.message = "goal is not finite";
+    return res;
+  }
+  return std::nullopt;
 }
 
 }  // namespace capbench

@@ -40,9 +40,7 @@ struct FieldValue {
 };
 std::vector<FieldValue> field_values(const Fields& fields);
 
-// Why a problem cannot be planned (no map, non-finite state, robot off the map, goal
-// not finite); nullopt when it can.
-std::optional<PlanResult> check_problem(const PlanningProblem& pb);
+using capbench::check_problem;  // planners/local_goal.hpp
 
 // The local goal of a goal beyond the map (planners/local_goal.hpp, shared with CAP).
 using capbench::LocalGoal;

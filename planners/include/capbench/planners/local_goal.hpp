@@ -17,4 +17,9 @@ struct LocalGoal {
 LocalGoal clamp_goal_to_map(const TerrainMap& map, const Pose2& robot, double goal_x, double goal_y,
                             std::optional<double> goal_yaw, double margin);
 
+// Why a problem cannot be planned (no map, non-finite state, robot off the map: status
+// infeasible_start; goal not finite: no_solution); nullopt when it can. Every local
+// planner checks its input with this before planning.
+std::optional<PlanResult> check_problem(const PlanningProblem& pb);
+
 }  // namespace capbench
