@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/datastructures/NearestNeighbors.h>
+#include <ompl/util/Exception.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
@@ -56,10 +59,125 @@ class SeededPlaneSampler final : public ob::StateSampler {
   double lo_[2], hi_[2];
 };
 
-// RRT* whose goal-bias coin is seeded by us (rng_ is a protected member).
+// Exact nearest neighbours for RRT* in the plane, on a uniform grid of buckets whose
+// side is the steer range. OMPL's k-nearest RRT* only ever connects or rewires a
+// neighbour that is closer than the range (or the nearest node, which the steer puts
+// at the range or nearer), so nearestK returns the k nearest among the nodes within
+// the range (a hair more, for the steered state's rounding) instead of the k nearest
+// overall: RRT* makes the same choices from it, without costing and sorting the
+// ~k_rrt log(n) (about 260 at n = 1500) far ones it would discard. Results are sorted
+// by distance, as GNAT's are. T is RRTstar::Motion*.
+template <typename T>
+class RangeGridNN final : public ompl::NearestNeighbors<T> {
+ public:
+  RangeGridNN(double x0, double y0, double x1, double y1, double range)
+      : x0_(x0), y0_(y0), cell_(range * (1.0 + 1e-6)), range2_(range * range * (1.0 + 1e-9)) {
+    nx_ = std::max(1, static_cast<int>(std::ceil((x1 - x0) / cell_)) + 1);
+    ny_ = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell_)) + 1);
+    cells_.resize(static_cast<std::size_t>(nx_) * ny_);
+  }
+  bool reportsSortedResults() const override { return true; }
+  void clear() override {
+    for (auto& c : cells_) c.clear();
+    size_ = 0;
+  }
+  void add(const T& data) override {
+    const double* p = xy(data);
+    cells_[cell_of(p[0], p[1])].push_back(data);
+    ++size_;
+  }
+  bool remove(const T& data) override {
+    const double* p = xy(data);
+    auto& c = cells_[cell_of(p[0], p[1])];
+    const auto it = std::find(c.begin(), c.end(), data);
+    if (it == c.end()) return false;
+    c.erase(it);
+    --size_;
+    return true;
+  }
+  T nearest(const T& data) const override {
+    const double* q = xy(data);
+    const int ci = ix(q[0]), cj = iy(q[1]);
+    T best{};
+    double best2 = std::numeric_limits<double>::infinity();
+    bool found = false;
+    const int rings = std::max(nx_, ny_);
+    for (int r = 0; r <= rings; ++r) {
+      for (int j = cj - r; j <= cj + r; ++j) {
+        if (j < 0 || j >= ny_) continue;
+        const bool edge_row = j == cj - r || j == cj + r;
+        for (int i = ci - r; i <= ci + r; i += (edge_row || r == 0) ? 1 : 2 * r) {
+          if (i < 0 || i >= nx_) continue;
+          for (const T& m : cells_[static_cast<std::size_t>(j) * nx_ + i]) {
+            const double d2 = dist2(q, xy(m));
+            if (d2 < best2) best2 = d2, best = m, found = true;
+          }
+        }
+      }
+      // Everything in ring r + 1 and beyond is at least r cells away from q.
+      if (found && std::sqrt(best2) <= r * cell_) break;
+    }
+    if (!found) throw ompl::Exception("RangeGridNN", "no elements");
+    return best;
+  }
+  void nearestK(const T& data, std::size_t k, std::vector<T>& nbh) const override {
+    gather(data, range2_, k, nbh);
+  }
+  void nearestR(const T& data, double radius, std::vector<T>& nbh) const override {
+    gather(data, radius * radius, std::numeric_limits<std::size_t>::max(), nbh);
+  }
+  std::size_t size() const override { return size_; }
+  void list(std::vector<T>& data) const override {
+    data.clear();
+    for (const auto& c : cells_) data.insert(data.end(), c.begin(), c.end());
+  }
+
+ private:
+  static const double* xy(const T& m) { return m->state->template as<ob::RealVectorStateSpace::StateType>()->values; }
+  static double dist2(const double* a, const double* b) {
+    const double dx = a[0] - b[0], dy = a[1] - b[1];
+    return dx * dx + dy * dy;
+  }
+  int ix(double x) const { return std::clamp(static_cast<int>(std::floor((x - x0_) / cell_)), 0, nx_ - 1); }
+  int iy(double y) const { return std::clamp(static_cast<int>(std::floor((y - y0_) / cell_)), 0, ny_ - 1); }
+  std::size_t cell_of(double x, double y) const { return static_cast<std::size_t>(iy(y)) * nx_ + ix(x); }
+  // The nodes within sqrt(r2) of data, nearest first, at most k of them.
+  void gather(const T& data, double r2, std::size_t k, std::vector<T>& nbh) const {
+    const double* q = xy(data);
+    const int reach = static_cast<int>(std::ceil(std::sqrt(r2) / cell_));
+    const int ci = ix(q[0]), cj = iy(q[1]);
+    found_.clear();
+    for (int j = std::max(0, cj - reach); j <= std::min(ny_ - 1, cj + reach); ++j)
+      for (int i = std::max(0, ci - reach); i <= std::min(nx_ - 1, ci + reach); ++i)
+        for (const T& m : cells_[static_cast<std::size_t>(j) * nx_ + i]) {
+          const double d2 = dist2(q, xy(m));
+          if (d2 <= r2) found_.emplace_back(d2, m);
+        }
+    const auto by_distance = [](const std::pair<double, T>& a, const std::pair<double, T>& b) { return a.first < b.first; };
+    if (found_.size() > k) {
+      std::nth_element(found_.begin(), found_.begin() + static_cast<std::ptrdiff_t>(k), found_.end(), by_distance);
+      found_.resize(k);
+    }
+    std::sort(found_.begin(), found_.end(), by_distance);
+    nbh.clear();
+    for (const auto& f : found_) nbh.push_back(f.second);
+  }
+
+  double x0_, y0_, cell_, range2_;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::vector<T>> cells_;
+  std::size_t size_ = 0;
+  mutable std::vector<std::pair<double, T>> found_;
+};
+
+// RRT* whose goal-bias coin is seeded by us (rng_ is a protected member), optionally
+// with the range-limited grid neighbours above (nn_ is protected too).
 class SeededRRTstar final : public og::RRTstar {
  public:
   SeededRRTstar(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::RRTstar(si) { rng_.setLocalSeed(seed); }
+  void use_grid_neighbours(double x0, double y0, double x1, double y1, double range) {
+    nn_ = std::make_shared<RangeGridNN<Motion*>>(x0, y0, x1, y1, range);
+  }
 };
 
 // PUTN's edge cost with tau cached per map sample: tau is a property of the grid
@@ -73,7 +191,16 @@ class PutnObjective final : public ob::OptimizationObjective {
   }
   ob::Cost stateCost(const ob::State*) const override { return identityCost(); }
   ob::Cost motionCost(const ob::State* a, const ob::State* b) const override {
-    return ob::Cost(putn_edge_cost(si_->distance(a, b), tau(a), tau(b)));
+    // The distance as RealVectorStateSpace::distance computes it, without the two
+    // virtual calls: RRT* costs every neighbour of every new node.
+    const double* p = a->as<ob::RealVectorStateSpace::StateType>()->values;
+    const double* q = b->as<ob::RealVectorStateSpace::StateType>()->values;
+    double d = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      const double diff = p[k] - q[k];
+      d += diff * diff;
+    }
+    return ob::Cost(putn_edge_cost(std::sqrt(d), tau_at(p[0], p[1]), tau_at(q[0], q[1])));
   }
   double tau(const ob::State* st) const {
     const auto* s = st->as<ob::RealVectorStateSpace::StateType>();
@@ -81,7 +208,9 @@ class PutnObjective final : public ob::OptimizationObjective {
   }
   double tau_at(double x, double y) const {
     const auto& g = map_.geometry();
-    const int i = std::clamp(g.nearest_i(x), 0, g.nx - 1), j = std::clamp(g.nearest_j(y), 0, g.ny - 1);
+    // GridGeometry::nearest_i / nearest_j, inline.
+    const int i = std::clamp(static_cast<int>(std::lround((x - g.origin_x) / g.resolution)), 0, g.nx - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((y - g.origin_y) / g.resolution)), 0, g.ny - 1);
     float& t = tau_[static_cast<std::size_t>(j) * g.nx + i];
     if (t < 0) t = static_cast<float>(putn_traversability(map_, g.x_of(i), g.y_of(j), cfg_).tau);
     return t;
@@ -111,10 +240,11 @@ void PfRrtConfig::set(const std::string& key, const std::string& value) {
   else if (key == "clearance_margin_m") clearance_margin_m = d();
   else if (key == "check_resolution_m") check_resolution_m = d();
   else if (key == "path_spacing_m") path_spacing_m = d();
+  else if (key == "grid_neighbours") grid_neighbours = param::to_bool(key, value);
   else
     param::unknown("pf_rrt", key,
                    "steer_m, goal_bias, iterations, stop_at_first_solution, rewire_factor, goal_tolerance_m, "
-                   "clearance_margin_m, check_resolution_m, path_spacing_m, traversability.<key>");
+                   "clearance_margin_m, check_resolution_m, path_spacing_m, grid_neighbours, traversability.<key>");
 }
 
 void PfRrtConfig::validate() const {
@@ -197,6 +327,7 @@ GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, doub
   planner->setGoalBias(cfg_.goal_bias);
   planner->setRewireFactor(cfg_.rewire_factor);
   planner->setKNearest(true);
+  if (cfg_.grid_neighbours) planner->use_grid_neighbours(geo.origin_x, geo.origin_y, geo.x_max(), geo.y_max(), cfg_.steer_m);
   planner->setProblemDefinition(pdef);
   planner->setup();
 

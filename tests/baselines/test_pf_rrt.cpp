@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "baseline_test_util.hpp"
 #include "capbench/baselines/global_sources.hpp"
@@ -143,4 +145,47 @@ TEST(GlobalSources, ResampleKeepsEndsAndSpacing) {
   EXPECT_DOUBLE_EQ(p.poses.back().y, 2.0);
   EXPECT_NEAR(p.length(), 3.0, 1e-12);
   EXPECT_NEAR(p.poses.back().yaw, M_PI / 2, 1e-12);
+}
+
+// The range-limited grid neighbours must grow the same tree as OMPL's GNAT over all
+// nodes: the same path, bit for bit, and the same cost, on the 8 x 8 m local maps the
+// PUTN-like planner replans on (several seeds and start points on hilliness) and on
+// the whole hilliness and forest maps.
+TEST(PfRrt, GridNeighboursGiveTheSamePathsAsGnat) {
+  struct Case {
+    const char* world;
+    double dx, dy;  // start offset from the task's start [m]
+    bool local;
+    std::uint64_t seed;
+    int iterations;
+  };
+  const Case cases[] = {{"hilliness.yaml", 0.0, 0.0, true, 1, 1500},  {"hilliness.yaml", 6.0, 1.0, true, 2, 1500},
+                        {"hilliness.yaml", 12.0, 2.0, true, 3, 1500}, {"forest.yaml", 0.0, 0.0, true, 4, 1500},
+                        {"hilliness.yaml", 0.0, 0.0, false, 5, 4000}, {"forest.yaml", 0.0, 0.0, false, 6, 4000}};
+  int solved = 0;
+  for (const Case& c : cases) {
+    const LoadedWorld w(c.world);
+    const Task& t = w.world.tasks.front();
+    Pose2 s = t.start;
+    s.x += c.dx;
+    s.y += c.dy;
+    const TerrainMap local(w.world.mapped_heights().crop(s.x, s.y, 8.0, 8.0));
+    const TerrainMap& map = c.local ? local : w.map;
+    const auto& g = map.geometry();
+    const double gx = c.local ? std::min(t.goal_x, g.x_max() - 0.5) : t.goal_x;
+    const double gy = c.local ? std::clamp(t.goal_y, g.origin_y + 0.5, g.y_max() - 0.5) : t.goal_y;
+    PfRrtConfig grid, gnat;
+    grid.iterations = gnat.iterations = c.iterations;
+    gnat.grid_neighbours = false;
+    PfRrtStar a(w.robot, grid, c.seed), b(w.robot, gnat, c.seed);
+    const GlobalPlanResult ra = a.plan(map, s, gx, gy), rb = b.plan(map, s, gx, gy);
+    const std::string what = std::string(c.world) + (c.local ? " local" : " global") + " seed " + std::to_string(c.seed);
+    ASSERT_EQ(ra.status, rb.status) << what;
+    if (ra.status != PlanStatus::kOk) continue;
+    ++solved;
+    EXPECT_TRUE(same_path(ra.path, rb.path)) << what;
+    EXPECT_EQ(a.last_stats().cost, b.last_stats().cost) << what;
+    EXPECT_EQ(a.last_stats().first_solution_iteration, b.last_stats().first_solution_iteration) << what;
+  }
+  EXPECT_GE(solved, 5);
 }

@@ -47,6 +47,10 @@ struct PfRrtConfig {
   double clearance_margin_m = 0.1;  // [m] added to the robot's circumscribed radius
   double check_resolution_m = 0.05; // [m] spacing of validity checks along an edge
   double path_spacing_m = 0.1;    // [m] spacing of the returned poses
+  // Nearest neighbours from a grid limited to the steer range (the same tree, see
+  // RangeGridNN in pf_rrt.cpp) instead of OMPL's GNAT over all nodes; false only to
+  // check that both give the same paths.
+  bool grid_neighbours = true;
   TraversabilityConfig traversability;
 
   // KEY=VALUE override; "traversability.<key>" goes to the nested config.
