@@ -12,9 +12,12 @@
 // before the first RNG is constructed, so it cannot make repeated runs in one process
 // repeat. Instead every random draw that shapes the tree comes from this planner's
 // seed: the uniform samples from a state sampler of our own (capbench::Rng), the
-// goal-bias coin from RRT*'s own RNG re-seeded with RNG::setLocalSeed. OMPL's GNAT
-// nearest-neighbour structure draws pivots from its own RNG, which changes its
-// layout but not the (exact) neighbours it returns.
+// goal-bias coin from RRT*'s own RNG re-seeded with RNG::setLocalSeed. Nearest
+// neighbours come from an exact grid of our own limited to the steer range (see
+// RangeGridNN in pf_rrt.cpp; the same tree as OMPL's GNAT, checked by a test, at about
+// 1/15 of the cost: GNAT returned ~260 neighbours per node of which RRT* uses the
+// ~70 within the range). grid_neighbours = false restores GNAT, whose pivots come from
+// its own RNG, which changes its layout but not the (exact) neighbours it returns.
 //
 // Neighbourhood: OMPL's k-nearest RRT* chooses parents and rewires only among the
 // k = k_rrt log(n) nearest nodes that are closer than the steer range (RRTstar.cpp
