@@ -33,6 +33,7 @@ std::vector<std::pair<std::string, Field>> fields(CapConfig& c) {
           {"tip_margin", &c.tip_margin},
           {"w_tilt_excess", &c.w_tilt_excess},
           {"goal_margin", &c.goal_margin},
+          {"segment_terms", &c.segment_terms},
           {"variogram_range_cells", &c.gnf.variogram_range_cells},
           {"fit_radius", &c.gnf.fit_radius}});
   return f;
@@ -65,6 +66,23 @@ bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) c
   return true;
 }
 
+bool SegmentTiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) const {
+  const double m[3] = {0.5 * (p[0][0] + p[1][0]), 0.5 * (p[0][1] + p[1][1]), 0.0};
+  const double* mp = m;
+  double jm[3] = {0.0, 0.0, 0.0};
+  double* jmp = jm;
+  if (!point_.Evaluate(&mp, r, jac ? &jmp : nullptr)) return false;
+  if (jac) {
+    for (int i = 0; i < 2; ++i) {
+      if (!jac[i]) continue;
+      jac[i][0] = 0.5 * jm[0];
+      jac[i][1] = 0.5 * jm[1];
+      jac[i][2] = 0.0;
+    }
+  }
+  return true;
+}
+
 namespace {
 
 // CAP's extension of the TEB core: f_theta per free pose, theta_c refreshed from the
@@ -87,6 +105,18 @@ class CapsizeHook final : public TebTermHook {
       kind_[k] = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
       theta_c_[k] = to.theta_c(p[2]);
     }
+    seg_theta_c_.assign(band.size() > 0 ? band.size() - 1 : 0, 0.0);
+    seg_kind_.assign(seg_theta_c_.size(), 0);
+    if (!cfg_.segment_terms) return;
+    for (std::size_t k = 0; k + 1 < band.size(); ++k) {
+      const auto& a = band.poses[k];
+      const auto& b = band.poses[k + 1];
+      const double yaw = a[2] + 0.5 * wrap_angle(b[2] - a[2]);
+      const TraversableOrientation to(field_.at(0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])).normal, model_,
+                                      cfg_.tip_margin);
+      seg_kind_[k] = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
+      seg_theta_c_[k] = to.theta_c(yaw);
+    }
   }
 
   void add_terms(ceres::Problem& problem, Band& band, std::size_t first, std::size_t last) override {
@@ -100,6 +130,18 @@ class CapsizeHook final : public TebTermHook {
                                    new teb_terms::CapsizeTerm{sw, theta_c_[k], kind_[k] == 2 ? s_none : 0.0}),
                                nullptr, band.poses[k].data());
     }
+    // Segments with at least one free pose (a pose is free when first <= k <= last).
+    for (std::size_t k = 0; k < seg_kind_.size(); ++k) {
+      const bool free_a = k >= first && k <= last, free_b = k + 1 >= first && k + 1 <= last;
+      if (!free_a && !free_b) continue;
+      if (seg_kind_[k] == 2 && s_excess_ > 0.0)
+        problem.AddResidualBlock(new SegmentTiltExcessCost(field_, xi_none_, s_excess_), nullptr,
+                                 band.poses[k].data(), band.poses[k + 1].data());
+      if (seg_kind_[k] == 0) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SegmentCapsizeTerm, 2, 3, 3>(
+                                   new SegmentCapsizeTerm{sw, seg_theta_c_[k], seg_kind_[k] == 2 ? s_none : 0.0}),
+                               nullptr, band.poses[k].data(), band.poses[k + 1].data());
+    }
   }
 
  private:
@@ -109,6 +151,8 @@ class CapsizeHook final : public TebTermHook {
   double xi_none_, s_excess_;
   std::vector<double> theta_c_;
   std::vector<int> kind_;
+  std::vector<double> seg_theta_c_;  // per segment k -> k+1, at its midpoint
+  std::vector<int> seg_kind_;
 };
 
 }  // namespace
@@ -134,6 +178,8 @@ void CapConfig::validate() const {
   nonneg("none_penalty", none_penalty);
   nonneg("goal_margin", goal_margin);
   nonneg("w_tilt_excess", w_tilt_excess);
+  if (segment_terms != 0 && segment_terms != 1)
+    throw InputError("<config>", "cap.segment_terms", std::to_string(segment_terms) + ": must be 0 or 1");
   if (!(tip_margin >= 0.0 && tip_margin <= 0.5)) {
     std::ostringstream s;
     s << tip_margin << ": must be in [0, 0.5]";

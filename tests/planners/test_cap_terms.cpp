@@ -2,11 +2,14 @@
 // orientation test.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "capbench/planners/cap_planner.hpp"
 #include "capbench/planners/cap_terms.hpp"
 #include "capbench/planners/traversable_orientation.hpp"
+#include "capbench/worlds/error.hpp"
 #include "plane_map.hpp"
 
 namespace capbench {
@@ -82,6 +85,92 @@ TEST(TraversableOrientation, TipMarginShiftsTheRegimesByTheMargin) {
   EXPECT_TRUE(TraversableOrientation(normal(none + 0.01), m, margin).none_traversable());
   // Flat ground stays traversable for every allowed margin.
   EXPECT_TRUE(TraversableOrientation(Eigen::Vector3d::UnitZ(), m, 0.5).all_traversable());
+}
+
+// Central differences of a cost function with two 3-vector parameter blocks.
+template <typename F>
+void expect_two_pose_jacobian(const F& eval, const std::array<double, 3>& a, const std::array<double, 3>& b, int nres,
+                              double tol) {
+  std::array<std::array<double, 3>, 2> q{a, b};
+  std::vector<double> r(static_cast<std::size_t>(nres)), ja(3 * static_cast<std::size_t>(nres)),
+      jb(3 * static_cast<std::size_t>(nres));
+  ASSERT_TRUE(eval(q[0].data(), q[1].data(), r.data(), ja.data(), jb.data()));
+  for (int blk = 0; blk < 2; ++blk) {
+    for (int i = 0; i < 3; ++i) {
+      const double h = 1e-4;
+      auto qp = q, qm = q;
+      qp[static_cast<std::size_t>(blk)][static_cast<std::size_t>(i)] += h;
+      qm[static_cast<std::size_t>(blk)][static_cast<std::size_t>(i)] -= h;
+      std::vector<double> rp(r.size()), rm(r.size());
+      ASSERT_TRUE(eval(qp[0].data(), qp[1].data(), rp.data(), nullptr, nullptr));
+      ASSERT_TRUE(eval(qm[0].data(), qm[1].data(), rm.data(), nullptr, nullptr));
+      for (int k = 0; k < nres; ++k) {
+        const double fd = (rp[static_cast<std::size_t>(k)] - rm[static_cast<std::size_t>(k)]) / (2 * h);
+        const double an = (blk == 0 ? ja : jb)[static_cast<std::size_t>(3 * k + i)];
+        EXPECT_NEAR(an, fd, tol * std::abs(fd) + 1e-3) << "block " << blk << " param " << i << " residual " << k;
+      }
+    }
+  }
+}
+
+TEST(SegmentTiltExcessCost, IsThePointTermAtTheMidpointWithHalfItsGradientPerPose) {
+  const TerrainMap map = bowl(0.3);
+  const GroundNormalField field(map);
+  const double xi_none = 30.0 * kDeg;
+  const TiltExcessCost point(field, xi_none, 3.0);
+  const SegmentTiltExcessCost seg(field, xi_none, 3.0);
+  // Midpoint (2.01, 1.03): away from a cell border, where the Kriged field has its small jumps.
+  const std::array<double, 3> a{1.62, 0.78, 0.1}, b{2.4, 1.28, 0.4}, m{2.01, 1.03, 0.0};
+  double rs = 0, rp = 0;
+  const double* ps[2] = {a.data(), b.data()};
+  const double* pm = m.data();
+  ASSERT_TRUE(seg.Evaluate(ps, &rs, nullptr));
+  ASSERT_TRUE(point.Evaluate(&pm, &rp, nullptr));
+  ASSERT_GT(rp, 0.0);
+  EXPECT_DOUBLE_EQ(rs, rp);
+  // Both ends on gentle ground (tilt ~ 7 deg), the midpoint too: zero.
+  const std::array<double, 3> c{0.1, 0.1, 0.0}, d{0.3, 0.2, 0.0};
+  const double* pz[2] = {c.data(), d.data()};
+  ASSERT_TRUE(seg.Evaluate(pz, &rs, nullptr));
+  EXPECT_EQ(rs, 0.0);
+  expect_two_pose_jacobian(
+      [&](const double* x, const double* y, double* r, double* jx, double* jy) {
+        const double* p[2] = {x, y};
+        double* j[2] = {jx, jy};
+        return seg.Evaluate(p, r, jx ? j : nullptr);
+      },
+      a, b, 1, 0.05);
+}
+
+TEST(SegmentCapsizeTerm, PullsTheMeanHeadingTowardThetaCAndAgreesWithFiniteDifferences) {
+  const SegmentCapsizeTerm t{2.0, 0.5, 0.7};
+  const std::array<double, 3> a{0.0, 0.0, 0.2}, b{0.3, 0.1, 0.6};
+  double r[2];
+  ASSERT_TRUE(t(a.data(), b.data(), r));
+  EXPECT_NEAR(r[0], 2.0 * (0.4 - 0.5), 1e-12);
+  EXPECT_EQ(r[1], 0.7);
+  // Across the +-pi seam the mean heading is taken the short way round.
+  const std::array<double, 3> c{0.0, 0.0, 3.0}, d{0.3, 0.1, -3.0};
+  const SegmentCapsizeTerm seam{1.0, kPi, 0.0};
+  ASSERT_TRUE(seam(c.data(), d.data(), r));
+  EXPECT_NEAR(std::abs(r[0]), 0.0, 1e-9);
+  ceres::AutoDiffCostFunction<SegmentCapsizeTerm, 2, 3, 3> cost(new SegmentCapsizeTerm{2.0, 0.5, 0.7});
+  expect_two_pose_jacobian(
+      [&](const double* x, const double* y, double* res, double* jx, double* jy) {
+        const double* p[2] = {x, y};
+        double* j[2] = {jx, jy};
+        return cost.Evaluate(p, res, jx ? j : nullptr);
+      },
+      a, b, 2, 1e-6);
+}
+
+TEST(CapConfig, SegmentTermsIsAValidatedSwitch) {
+  CapConfig c;
+  EXPECT_EQ(c.segment_terms, 0);
+  c.set("segment_terms", "1");
+  EXPECT_EQ(c.segment_terms, 1);
+  EXPECT_THROW(c.set("segment_terms", "2"), InputError);
+  EXPECT_EQ(c.segment_terms, 1);
 }
 
 }  // namespace

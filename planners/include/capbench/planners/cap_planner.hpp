@@ -40,6 +40,12 @@ struct CapConfig {
   // penalises the tilt beyond the none-traversable limit, (xi - xi_none)^2, so that
   // poses slide off the faces. 0 switches it off.
   double w_tilt_excess = 100.0;
+  // 1: f_theta and the tilt-excess term also at the midpoint of every segment (see
+  // cap_terms.hpp: without them a segment can cross a steep patch between two poses);
+  // 0 (default): at the poses only, as the paper writes Eq. 19. On hilliness's default
+  // task without a global path (6 jittered repetitions) 1 reached 4/6 and 0 reached 5/6,
+  // with the solve about twice as long: no measured gain, so off by default.
+  int segment_terms = 0;
   // Goals outside the local map are clamped to `goal_margin` [m] inside its edge.
   double goal_margin = 0.3;
 
