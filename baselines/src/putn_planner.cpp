@@ -11,6 +11,7 @@
 #include "capbench/baselines/teb_planner.hpp"
 #include "capbench/baselines/traversability.hpp"
 #include "capbench/worlds/error.hpp"
+#include "capbench/worlds/rng.hpp"
 
 namespace capbench {
 
@@ -232,6 +233,11 @@ PlanResult PutnPlanner::plan(const PlanningProblem& pb) {
             [&](double x, double y) { return map.contains(x, y) && map.clearance(x, y) > need; });
         if (!c.empty()) goal = c.front();
       }
+      // A fresh random stream per replan, as PUTN's tree is regrown with new samples each
+      // cycle; derived from the seed and the replan count, so episodes still repeat. (One
+      // stream for every replan made the same pose give the same path every cycle: a path
+      // that starts behind the robot then held it still until the stuck detector fired.)
+      rrt_->set_seed(Rng::mix(cfg_.seed, static_cast<std::uint64_t>(tree_plans_)));
       const GlobalPlanResult tr = rrt_->plan(map, robot, goal.x, goal.y);
       ++tree_plans_;
       res.iterations = static_cast<int>(rrt_->last_stats().iterations);

@@ -75,6 +75,8 @@ class PfRrtStar final : public GlobalPathSource {
   // Every call starts from the same seed: the same query gives the same path.
   GlobalPlanResult plan(const TerrainMap& map, const Pose2& start, double goal_x, double goal_y) override;
 
+  // The seed of the following calls (PUTN-like draws fresh numbers for every replan).
+  void set_seed(std::uint64_t seed) { seed_ = seed; }
   const PfRrtConfig& config() const { return cfg_; }
   const PfRrtStats& last_stats() const { return stats_; }
   double robot_radius() const { return robot_radius_; }
