@@ -63,7 +63,7 @@ for t in "${targets[@]}"; do
   units=$(find "$corpus" -type f | wc -l)
   if [ $rc -ne 0 ] && grep -q '^SUMMARY: libFuzzer: timeout' "$log" && [ -z "${CAPBENCH_FUZZ_STRICT:-}" ]; then
     # A slow input (over -timeout), not a crash: reported, saved, and not fatal unless
-    # CAPBENCH_FUZZ_STRICT=1. Open findings are listed in tests/fuzz/README.md.
+    # CAPBENCH_FUZZ_STRICT=1. Open findings are listed in tests/fuzz/open-findings/README.md.
     report+=("$t: SLOW INPUT (timeout) after ${execs:-?} executions, saved to $artifacts/$t-timeout-*; not fatal")
   elif [ $rc -ne 0 ]; then
     failed=1

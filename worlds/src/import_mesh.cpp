@@ -36,6 +36,26 @@ std::string collada_up_axis(const std::string& path) {
   return v;
 }
 
+// assimp 5.2's PLY reader never returns on a header without its end_header line (it
+// keeps seeking at the end of the file; fuzz finding mesh-slow-ply), so that is checked
+// here first: the header is ASCII, at most 64 KiB here, and ends with "end_header".
+// A PLY file is one named .ply or one that starts with "ply" (assimp also picks its
+// reader by content when the extension names none).
+bool ply_without_end_header(const std::string& path, const std::string& ext) {
+  std::ifstream f(path, std::ios::binary);
+  std::string head(1 << 16, '\0');
+  f.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(f.gcount()));
+  if (ext != ".ply" && head.rfind("ply", 0) != 0) return false;
+  for (std::size_t a = head.find("end_header"); a != std::string::npos; a = head.find("end_header", a + 1)) {
+    const std::size_t b = a + 10;
+    const bool starts_line = a > 0 && head[a - 1] == '\n';
+    const bool ends_line = b == head.size() || head[b] == '\n' || head[b] == '\r';
+    if (starts_line && ends_line) return false;
+  }
+  return true;
+}
+
 // COLLADA axis conventions (right, up, in): X_UP (-y, +x, +z), Y_UP (+x, +y, +z),
 // Z_UP (+x, +z, -y). Ours is Z_UP, so a file point maps to right*X + up*Z - in*Y.
 Eigen::Vector3d to_z_up(const aiVector3D& p, const std::string& up) {
@@ -155,6 +175,9 @@ MeshData load_mesh(const std::string& path, const std::string& up_axis, const st
   if (up.empty()) up = ext == ".dae" ? collada_up_axis(path) : "Z_UP";
   if (up != "X_UP" && up != "Y_UP" && up != "Z_UP")
     throw InputError(path, field + ".up_axis", "'" + up + "': must be X_UP, Y_UP or Z_UP");
+
+  if (ply_without_end_header(path, ext))
+    throw InputError(path, field, "cannot be read as a mesh: the PLY header has no end_header line in its first 64 KiB");
 
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);

@@ -107,35 +107,54 @@ std::size_t fill_holes(PartialGrid& g, const std::string& file) {
   for (auto v : g.valid) missing += v == 0;
   if (missing == g.valid.size()) throw InputError(file, "data", "no usable terrain samples (every cell is empty)");
   const std::size_t filled = missing;
-  std::vector<std::size_t> front;
-  std::vector<double> vals;
-  while (missing > 0) {
-    front.clear();
-    vals.clear();
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t s = static_cast<std::size_t>(j) * nx + i;
-        if (g.valid[s]) continue;
-        double sum = 0.0;
-        int cnt = 0;
-        for (int dj = -1; dj <= 1; ++dj)
-          for (int di = -1; di <= 1; ++di) {
-            const int a = i + di, b = j + dj;
-            if ((di == 0 && dj == 0) || a < 0 || b < 0 || a >= nx || b >= ny) continue;
-            const std::size_t t = static_cast<std::size_t>(b) * nx + a;
-            if (g.valid[t]) sum += g.z[t], ++cnt;
-          }
-        if (cnt > 0) {
-          front.push_back(s);
-          vals.push_back(sum / cnt);
-        }
+  if (missing == 0) return 0;
+  // Ring by ring: every hole with a valid 8-neighbour takes their mean, the whole ring
+  // committed at once so that the scan order cannot matter. Only the holes next to the
+  // last ring are looked at again (a frontier), so the work is linear in the grid; a
+  // rescan of the whole grid per ring was quadratic on a long strip with a few points
+  // (fuzz finding pcd-slow-binary-9-points: 5 x 262145 cells, minutes).
+  const auto neighbours = [nx, ny](std::size_t s, auto&& f) {
+    const int i = static_cast<int>(s % static_cast<std::size_t>(nx)), j = static_cast<int>(s / static_cast<std::size_t>(nx));
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const int a = i + di, b = j + dj;
+        if ((di == 0 && dj == 0) || a < 0 || b < 0 || a >= nx || b >= ny) continue;
+        f(static_cast<std::size_t>(b) * nx + a);
       }
-    // Commit the whole ring at once so the order of the scan cannot matter.
+  };
+  std::vector<std::uint8_t> queued(g.valid.size(), 0);
+  std::vector<std::size_t> front;
+  for (std::size_t s = 0; s < g.valid.size(); ++s) {
+    if (g.valid[s]) continue;
+    bool touches = false;
+    neighbours(s, [&](std::size_t t) { touches = touches || g.valid[t]; });
+    if (touches) front.push_back(s), queued[s] = 1;
+  }
+  std::vector<double> vals;
+  std::vector<std::size_t> next;
+  while (!front.empty()) {
+    // The scan order of the old full-grid pass, so sums round identically.
+    std::sort(front.begin(), front.end());
+    vals.resize(front.size());
+    for (std::size_t k = 0; k < front.size(); ++k) {
+      double sum = 0.0;
+      int cnt = 0;
+      neighbours(front[k], [&](std::size_t t) {
+        if (g.valid[t]) sum += g.z[t], ++cnt;
+      });
+      vals[k] = sum / cnt;
+    }
     for (std::size_t k = 0; k < front.size(); ++k) {
       g.z[front[k]] = vals[k];
       g.valid[front[k]] = 1;
     }
     missing -= front.size();
+    next.clear();
+    for (const std::size_t s : front)
+      neighbours(s, [&](std::size_t t) {
+        if (!g.valid[t] && !queued[t]) next.push_back(t), queued[t] = 1;
+      });
+    front.swap(next);
   }
   return filled;
 }
