@@ -2,8 +2,8 @@
 # Set-up, build and test on a fresh Debian 12 machine: the README's test command and
 # what .ci/run calls. Runs every stage in turn, each in its own build folder:
 #   ci    the suite with warnings as errors (build/ci)
-#   asan  the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build/asan),
-#         without the baselines' and experiments' suites for now (see the stage)
+#   asan  the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
+#         (build/asan)
 #   fuzz  the libFuzzer targets of the worlds library (clang, build/fuzz): scripts/fuzz.sh
 #         fuzzes each for CAPBENCH_FUZZ_SECONDS (default 30). The experiment loader's
 #         fuzzer needs every library rebuilt with clang: by hand, capbench_fuzzers_all.
@@ -42,15 +42,9 @@ for stage in $stages; do
     asan)
       cmake --preset asan
       cmake --build --preset asan -j2
-      # Not yet green or too slow under the sanitizers (issue 10, open): the baselines'
-      # and the experiments' suites; of the latter only the runner fault tests run here.
-      # CAPBENCH_ASAN_ALL=1 runs everything.
-      if [ -n "${CAPBENCH_ASAN_ALL:-}" ]; then
-        ctest --test-dir build/asan --output-on-failure -j2 --timeout 900
-      else
-        ctest --test-dir build/asan --output-on-failure -j2 --timeout 900 -LE '^test_(baselines|experiments)$'
-        ctest --test-dir build/asan --output-on-failure -j2 --timeout 900 -R '^RunnerFaults\.'
-      fi
+      # The whole suite (issue 10). The slowest tests here are the moving-map roll-outs
+      # of TEB and PUTN (about 2 min each on a loaded machine) and the smoke gate.
+      ctest --test-dir build/asan --output-on-failure -j2 --timeout 900
       ;;
     *)
       cmake --preset "$stage"
