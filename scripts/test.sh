@@ -4,9 +4,8 @@
 #   ci    the suite with warnings as errors (build/ci)
 #   asan  the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
 #         (build/asan)
-#   fuzz  the libFuzzer targets of the worlds library (clang, build/fuzz): scripts/fuzz.sh
-#         fuzzes each for CAPBENCH_FUZZ_SECONDS (default 30). The experiment loader's
-#         fuzzer needs every library rebuilt with clang: by hand, capbench_fuzzers_all.
+#   fuzz  every libFuzzer target (clang, build/fuzz), the experiment loader's included:
+#         scripts/fuzz.sh fuzzes each for CAPBENCH_FUZZ_SECONDS (default 30).
 # CAPBENCH_STAGES="ci asan" picks stages; CAPBENCH_PRESET=NAME runs that one preset's
 # build and tests only (the former behaviour).
 set -euo pipefail
@@ -34,9 +33,10 @@ for stage in $stages; do
   case "$stage" in
     fuzz)
       cmake --preset fuzz
-      # The worlds library's fuzzers; the seeds and regressions of every target,
-      # the experiment loader's included, were replayed by ctest in the stages above.
-      cmake --build --preset fuzz
+      # Every fuzzer: the worlds library's and the experiment loader's (which needs every
+      # library built with clang). The seeds and regressions of every target were also
+      # replayed by ctest in the stages above.
+      cmake --build build/fuzz -j2 --target capbench_fuzzers_all
       bash scripts/fuzz.sh build/fuzz "${CAPBENCH_FUZZ_SECONDS:-30}"
       ;;
     asan)
