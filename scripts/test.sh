@@ -2,11 +2,10 @@
 # Set-up, build and test on a fresh Debian 12 machine: the README's test command and
 # what .ci/run calls. Runs every stage in turn, each in its own build folder:
 #   ci    the suite with warnings as errors (build/ci)
-#   asan  the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build/asan),
-#         without the baselines' and experiments' suites for now (see the stage)
-#   fuzz  the libFuzzer targets of the worlds library (clang, build/fuzz): scripts/fuzz.sh
-#         fuzzes each for CAPBENCH_FUZZ_SECONDS (default 30). The experiment loader's
-#         fuzzer needs every library rebuilt with clang: by hand, capbench_fuzzers_all.
+#   asan  the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
+#         (build/asan)
+#   fuzz  every libFuzzer target (clang, build/fuzz), the experiment loader's included:
+#         scripts/fuzz.sh fuzzes each for CAPBENCH_FUZZ_SECONDS (default 30).
 # CAPBENCH_STAGES="ci asan" picks stages; CAPBENCH_PRESET=NAME runs that one preset's
 # build and tests only (the former behaviour).
 set -euo pipefail
@@ -34,23 +33,18 @@ for stage in $stages; do
   case "$stage" in
     fuzz)
       cmake --preset fuzz
-      # The worlds library's fuzzers; the seeds and regressions of every target,
-      # the experiment loader's included, were replayed by ctest in the stages above.
-      cmake --build --preset fuzz
+      # Every fuzzer: the worlds library's and the experiment loader's (which needs every
+      # library built with clang). The seeds and regressions of every target were also
+      # replayed by ctest in the stages above.
+      cmake --build build/fuzz -j2 --target capbench_fuzzers_all
       bash scripts/fuzz.sh build/fuzz "${CAPBENCH_FUZZ_SECONDS:-30}"
       ;;
     asan)
       cmake --preset asan
       cmake --build --preset asan -j2
-      # Not yet green or too slow under the sanitizers (issue 10, open): the baselines'
-      # and the experiments' suites; of the latter only the runner fault tests run here.
-      # CAPBENCH_ASAN_ALL=1 runs everything.
-      if [ -n "${CAPBENCH_ASAN_ALL:-}" ]; then
-        ctest --test-dir build/asan --output-on-failure -j2 --timeout 900
-      else
-        ctest --test-dir build/asan --output-on-failure -j2 --timeout 900 -LE '^test_(baselines|experiments)$'
-        ctest --test-dir build/asan --output-on-failure -j2 --timeout 900 -R '^RunnerFaults\.'
-      fi
+      # The whole suite (issue 10). The slowest tests here are the moving-map roll-outs
+      # of TEB and PUTN (about 2 min each on a loaded machine) and the smoke gate.
+      ctest --test-dir build/asan --output-on-failure -j2 --timeout 900
       ;;
     *)
       cmake --preset "$stage"
