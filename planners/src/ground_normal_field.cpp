@@ -99,17 +99,31 @@ GroundNormalField::GroundNormalField(const TerrainMap& map, const GroundNormalFi
   kinv_ = K.fullPivLu().inverse();
 }
 
-GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
+void GroundNormalField::weights(double x, double y, int* ic_out, int* jc_out, double* qx_out, double* qy_out,
+                                double lambda[9]) const {
   const double r = g_.resolution;
   x = std::clamp(x, g_.origin_x, g_.x_max());
   y = std::clamp(y, g_.origin_y, g_.y_max());
   const int ic = std::clamp(g_.nearest_i(x), 1, g_.nx - 2);
   const int jc = std::clamp(g_.nearest_j(y), 1, g_.ny - 2);
   const double qx = (x - g_.x_of(ic)) / r, qy = (y - g_.y_of(jc)) / r;
-  Eigen::Matrix<double, 10, 1> rhs;
-  for (int k = 0; k < 9; ++k) rhs(k) = gamma(std::hypot(qx - kOff[k][0], qy - kOff[k][1]));
-  rhs(9) = 1.0;
-  const Eigen::Matrix<double, 10, 1> lambda = kinv_ * rhs;
+  double rhs[10];
+  for (int k = 0; k < 9; ++k) rhs[k] = gamma(std::hypot(qx - kOff[k][0], qy - kOff[k][1]));
+  rhs[9] = 1.0;
+  // lambda = K^-1 rhs; the Lagrange multiplier (row 9) is not needed.
+  for (int a = 0; a < 9; ++a) {
+    double acc = 0.0;
+    for (int b = 0; b < 10; ++b) acc += kinv_(a, b) * rhs[b];
+    lambda[a] = acc;
+  }
+  *ic_out = ic, *jc_out = jc, *qx_out = qx, *qy_out = qy;
+}
+
+GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
+  int ic = 0, jc = 0;
+  double qx = 0, qy = 0, lambda[9];
+  weights(x, y, &ic, &jc, &qx, &qy, lambda);
+  const double r = g_.resolution;
   // Heights are Kriged as residuals to the centre cell's fitted plane: ordinary
   // Kriging reproduces only constants, and this detrending makes planes exact too
   // (which the SE(3) mapping needs: it fits a plane to heights at the wheels).
@@ -121,12 +135,21 @@ GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
   for (int k = 0; k < 9; ++k) {
     const std::size_t c = idx(ic + kOff[k][0], jc + kOff[k][1]);
-    dz += lambda(k) * (cz_[c] - zc - gx * kOff[k][0] - gy * kOff[k][1]);
-    n += lambda(k) * cn_[c];
+    dz += lambda[k] * (cz_[c] - zc - gx * kOff[k][0] - gy * kOff[k][1]);
+    n += lambda[k] * cn_[c];
   }
   s.z = zc + gx * qx + gy * qy + dz;
   s.normal = upward(n);
   return s;
+}
+
+Eigen::Vector3d GroundNormalField::normal_at(double x, double y) const {
+  int ic = 0, jc = 0;
+  double qx = 0, qy = 0, lambda[9];
+  weights(x, y, &ic, &jc, &qx, &qy, lambda);
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 9; ++k) n += lambda[k] * cn_[idx(ic + kOff[k][0], jc + kOff[k][1])];
+  return upward(n);
 }
 
 }  // namespace capbench

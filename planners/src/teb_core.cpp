@@ -211,7 +211,7 @@ void TebCore::resize() {
 }
 
 TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, TebTermHook* hook) {
-  namespace tt = teb_terms;
+  namespace ta = teb_terms::analytic;
   TebSolveInfo info;
   const TebConfig& c = cfg_;
   const double eps = c.penalty_epsilon;
@@ -262,32 +262,25 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
 
     const double sw_t = std::sqrt(c.w_time);
     for (std::size_t k = 0; k + 1 < n; ++k) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::TimeTerm, 1, 1>(new tt::TimeTerm{sw_t}), nullptr,
-                               &band_.dt[k]);
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::KinematicsTerm, 2, 3, 3>(new tt::KinematicsTerm{
-                                   std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}),
-                               nullptr, band_.poses[k].data(), band_.poses[k + 1].data());
+      problem.AddResidualBlock(new ta::TimeCost({sw_t}), nullptr, &band_.dt[k]);
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<tt::VelocityTerm, 2, 3, 3, 1>(new tt::VelocityTerm{
-              std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max, c.v_max_backwards, c.omega_max, eps}),
-          nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]);
+          new ta::KinematicsCost({std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}), nullptr,
+          band_.poses[k].data(), band_.poses[k + 1].data());
+      problem.AddResidualBlock(new ta::VelocityCost({std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max,
+                                                     c.v_max_backwards, c.omega_max, eps}),
+                               nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]);
     }
     const double sw_a = std::sqrt(c.w_acceleration), sw_al = std::sqrt(c.w_alpha);
     for (std::size_t k = 0; k + 2 < n; ++k) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::AccelerationTerm, 2, 3, 3, 3, 1, 1>(
-                                   new tt::AccelerationTerm{sw_a, sw_al, c.a_max, c.alpha_max, eps}),
-                               nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(),
+      problem.AddResidualBlock(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}), nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(),
                                &band_.dt[k], &band_.dt[k + 1]);
     }
     // The robot's measured velocity at the start, standstill at the goal.
+    problem.AddResidualBlock(new ta::BoundaryAccelerationCost(
+                                 {sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}),
+                             nullptr, band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]);
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<tt::BoundaryAccelerationTerm, 2, 3, 3, 1>(new tt::BoundaryAccelerationTerm{
-            sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}),
-        nullptr, band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::BoundaryAccelerationTerm, 2, 3, 3, 1>(
-                                 new tt::BoundaryAccelerationTerm{sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0,
-                                                                  false}),
-                             nullptr, band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]);
+        new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}), nullptr, band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]);
 
     // Obstacles: the nearest obstacle sample of each free pose, held fixed during LM.
     const double w_obs = c.w_obstacle * std::pow(c.w_obstacle_growth, outer);
@@ -297,9 +290,8 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
         if (!pb.map->nearest_obstacle(band_.poses[k][0], band_.poses[k][1], &o)) continue;
         const double d = std::hypot(band_.poses[k][0] - o.x(), band_.poses[k][1] - o.y());
         if (d > 2.0 * (c.min_obstacle_dist + eps) + 0.5) continue;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::ObstacleTerm, 1, 3>(new tt::ObstacleTerm{
-                                     std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}),
-                                 nullptr, band_.poses[k].data());
+        problem.AddResidualBlock(
+            new ta::ObstacleCost({std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}), nullptr, band_.poses[k].data());
       }
     }
     // Via points: each attracts the nearest free pose, associated in path order.
@@ -313,9 +305,7 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
           if (d < bd) bd = d, best = k;
         }
         from = best;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::ViaPointTerm, 2, 3>(
-                                     new tt::ViaPointTerm{std::sqrt(c.w_via), v.x(), v.y()}),
-                                 nullptr, band_.poses[best].data());
+        problem.AddResidualBlock(new ta::ViaPointCost({std::sqrt(c.w_via), v.x(), v.y()}), nullptr, band_.poses[best].data());
       }
     }
     if (hook) hook->add_terms(problem, band_, 1, goal_yaw_fixed ? n - 2 : n - 1);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <vector>
 #include <cmath>
+#include <ctime>
 #include <memory>
 
 #include "capbench/planners/cap_planner.hpp"
@@ -29,6 +30,19 @@ const Scene& scene() {
     return out;
   }();
   return s;
+}
+
+// CPU time of this thread [ms]: on a shared machine the wall clock also counts the
+// time other processes hold the core, so the cycle's percentiles are given in both.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+// Value at fraction p of a sorted sample (nearest rank).
+double percentile(const std::vector<double>& sorted, double p) {
+  return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1) + 0.5))];
 }
 
 capbench::PlanningProblem problem(const capbench::TerrainMap& map) {
@@ -62,15 +76,17 @@ void BM_CapReplanCycle(benchmark::State& state) {
   next.state.pose = first.trajectory.at_time(0.1);
   double field = 0, solve = 0;
   std::size_t poses = 0;
-  std::vector<double> cycle_ms;
+  std::vector<double> cycle_ms, cycle_cpu_ms;
   for (auto _ : state) {
     state.PauseTiming();
     auto planner = std::make_unique<capbench::CapPlanner>(warm);
     state.ResumeTiming();
+    const double c0 = thread_cpu_ms();
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = planner->plan(next);
     benchmark::DoNotOptimize(r);
     cycle_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    cycle_cpu_ms.push_back(thread_cpu_ms() - c0);
     state.PauseTiming();
     field += planner->field_ms();
     solve += planner->solve_ms();
@@ -83,11 +99,11 @@ void BM_CapReplanCycle(benchmark::State& state) {
   state.counters["poses"] = static_cast<double>(poses);
   // Per-cycle distribution (Google Benchmark itself reports means).
   std::sort(cycle_ms.begin(), cycle_ms.end());
-  const auto pct = [&](double p) {
-    return cycle_ms[std::min(cycle_ms.size() - 1, static_cast<std::size_t>(p * (cycle_ms.size() - 1) + 0.5))];
-  };
-  state.counters["median_ms"] = pct(0.5);
-  state.counters["p99_ms"] = pct(0.99);
+  std::sort(cycle_cpu_ms.begin(), cycle_cpu_ms.end());
+  state.counters["median_ms"] = percentile(cycle_ms, 0.5);
+  state.counters["p99_ms"] = percentile(cycle_ms, 0.99);
+  state.counters["cpu_median_ms"] = percentile(cycle_cpu_ms, 0.5);
+  state.counters["cpu_p99_ms"] = percentile(cycle_cpu_ms, 0.99);
 }
 BENCHMARK(BM_CapReplanCycle)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 

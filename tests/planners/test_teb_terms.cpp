@@ -1,8 +1,15 @@
 // Gradient check per cost term: Ceres' automatic derivatives against central finite
-// differences of our own and against Ceres' numeric differentiation.
+// differences of our own and against Ceres' numeric differentiation; and the solver's
+// hand-written Jacobians (teb_terms::analytic) against both the automatic derivative
+// and central differences, at the points above and at seeded random points (active
+// and inactive hinges, forward and backward motion).
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <typeinfo>
 #include <vector>
 
 #include "capbench/planners/teb_terms.hpp"
@@ -59,6 +66,81 @@ void check(const Functor& f, std::vector<std::vector<double>> x, double tol = 1e
   EXPECT_GT(nonzero, 0.0);  // the check point is where the term is active
 }
 
+// The analytic cost function `Cost` of functor `f`: residuals equal to the functor's
+// (through AutoDiff) to rounding, Jacobians equal to AutoDiff's to rounding and to
+// central differences of its own residuals. Returns the sum of |J| (to see that the
+// point exercises the Jacobian).
+template <typename Functor, typename Cost, int R, int... N>
+double check_analytic(const Functor& f, std::vector<std::vector<double>> x) {
+  ceres::AutoDiffCostFunction<Functor, R, N...> ad(new Functor(f));
+  const Cost an(f);
+  std::ostringstream where;
+  where << typeid(Cost).name() << " at";
+  for (const auto& b : x)
+    for (double v : b) where << ' ' << v;
+  SCOPED_TRACE(where.str());
+  constexpr std::array<int, sizeof...(N)> sizes = {N...};
+  std::vector<const double*> params;
+  for (auto& b : x) params.push_back(b.data());
+  std::vector<std::vector<double>> ja(sizes.size()), jn(sizes.size());
+  std::vector<double*> pa, pn;
+  for (std::size_t b = 0; b < sizes.size(); ++b) {
+    ja[b].assign(R * sizes[b], 0.0);
+    jn[b].assign(R * sizes[b], -7.0);  // every entry must be written
+    pa.push_back(ja[b].data());
+    pn.push_back(jn[b].data());
+  }
+  std::array<double, R> ra{}, rn{};
+  EXPECT_TRUE(ad.Evaluate(params.data(), ra.data(), pa.data()));
+  EXPECT_TRUE(an.Evaluate(params.data(), rn.data(), pn.data()));
+  // The same functor at T = double and at T = Jet: equal to rounding (Jet arithmetic may
+  // contract or order operations differently).
+  for (int r = 0; r < R; ++r) {
+    const double want = ra[static_cast<std::size_t>(r)];
+    EXPECT_NEAR(rn[static_cast<std::size_t>(r)], want, 1e-13 * std::max(1.0, std::abs(want))) << r;
+  }
+  double sum = 0;
+  for (std::size_t b = 0; b < sizes.size(); ++b) {
+    for (int i = 0; i < sizes[b]; ++i) {
+      const double h = 1e-6;
+      std::vector<std::vector<double>> xp = x, xm = x;
+      xp[b][static_cast<std::size_t>(i)] += h;
+      xm[b][static_cast<std::size_t>(i)] -= h;
+      std::vector<const double*> pp, pm;
+      for (auto& v : xp) pp.push_back(v.data());
+      for (auto& v : xm) pm.push_back(v.data());
+      std::array<double, R> rp{}, rm{};
+      EXPECT_TRUE(an.Evaluate(pp.data(), rp.data(), nullptr));
+      EXPECT_TRUE(an.Evaluate(pm.data(), rm.data(), nullptr));
+      for (int r = 0; r < R; ++r) {
+        const std::size_t e = static_cast<std::size_t>(r * sizes[b] + i);
+        const double fd = (rp[static_cast<std::size_t>(r)] - rm[static_cast<std::size_t>(r)]) / (2 * h);
+        EXPECT_NEAR(jn[b][e], ja[b][e], 1e-10 * std::max(1.0, std::abs(ja[b][e])))
+            << "vs autodiff: block " << b << " param " << i << " residual " << r;
+        EXPECT_NEAR(jn[b][e], fd, 1e-6 * std::max(1.0, std::abs(fd)))
+            << "vs central differences: block " << b << " param " << i << " residual " << r;
+        sum += std::abs(jn[b][e]);
+      }
+    }
+  }
+  // Without Jacobians requested, and with only some blocks requested, the residuals stay the same.
+  std::array<double, R> r0{};
+  EXPECT_TRUE(an.Evaluate(params.data(), r0.data(), nullptr));
+  EXPECT_EQ(r0, rn);
+  return sum;
+}
+
+// A seeded linear congruential generator of our own: uniform in [lo, hi).
+struct Lcg {
+  std::uint64_t s;
+  double operator()(double lo, double hi) {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(s >> 11) * 0x1.0p-53;
+  }
+};
+
+std::vector<double> pose(Lcg& g, double spread) { return {g(-spread, spread), g(-spread, spread), g(-3.1, 3.1)}; }
+
 TEST(TebTermGradients, Time) { check<tt::TimeTerm, 1, 1>({1.3}, {{0.37}}); }
 
 TEST(TebTermGradients, Kinematics) {
@@ -94,6 +176,68 @@ TEST(TebTermGradients, Capsize) {
   check<tt::CapsizeTerm, 2, 3>({10.0, 1.2, 0.0}, {{0.0, 0.0, 0.3}});
   // Across the +-pi seam the wrapped difference keeps a unit slope.
   check<tt::CapsizeTerm, 2, 3>({10.0, 3.0, 10.0}, {{0.0, 0.0, -3.0}});
+}
+
+namespace ta = teb_terms::analytic;
+
+TEST(TebAnalyticJacobians, AtTheAutodiffCheckPoints) {
+  EXPECT_GT((check_analytic<tt::TimeTerm, ta::TimeCost, 1, 1>({1.3}, {{0.37}})), 0.0);
+  EXPECT_GT((check_analytic<tt::KinematicsTerm, ta::KinematicsCost, 2, 3, 3>(
+                {31.6, 1.0}, {{0.1, 0.2, 0.3}, {-0.2, 0.35, 0.9}})),
+            0.0);
+  const tt::VelocityTerm v{3.16, 1.0, 0.8, 0.2, 1.0, 0.05};
+  EXPECT_GT((check_analytic<tt::VelocityTerm, ta::VelocityCost, 2, 3, 3, 1>(
+                v, {{0.0, 0.0, 0.2}, {0.4, 0.15, 0.9}, {0.3}})),
+            0.0);
+  EXPECT_GT((check_analytic<tt::VelocityTerm, ta::VelocityCost, 2, 3, 3, 1>(
+                v, {{0.0, 0.0, 0.2}, {-0.3, -0.05, -0.6}, {0.25}})),
+            0.0);
+  EXPECT_GT((check_analytic<tt::AccelerationTerm, ta::AccelerationCost, 2, 3, 3, 3, 1, 1>(
+                {3.16, 1.0, 0.5, 1.0, 0.05}, {{0, 0, 0.1}, {0.1, 0.01, 0.2}, {0.45, 0.1, 0.8}, {0.3}, {0.28}})),
+            0.0);
+  for (bool from : {true, false})
+    EXPECT_GT((check_analytic<tt::BoundaryAccelerationTerm, ta::BoundaryAccelerationCost, 2, 3, 3, 1>(
+                  {3.16, 1.0, 0.5, 1.0, 0.05, from ? 0.1 : 0.0, 0.0, from}, {{0, 0, 0.1}, {0.3, 0.05, 0.7}, {0.3}})),
+              0.0);
+  EXPECT_GT((check_analytic<tt::ObstacleTerm, ta::ObstacleCost, 1, 3>({7.07, 1.0, 0.5, 0.5, 0.05}, {{1.2, 0.8, 0.4}})),
+            0.0);
+  EXPECT_GT((check_analytic<tt::ViaPointTerm, ta::ViaPointCost, 2, 3>({1.0, 2.0, -1.0}, {{1.5, -0.7, 0.1}})), 0.0);
+  EXPECT_GT((check_analytic<tt::CapsizeTerm, ta::CapsizeCost, 2, 3>({10.0, 1.2, 0.0}, {{0.0, 0.0, 0.3}})), 0.0);
+  EXPECT_GT((check_analytic<tt::CapsizeTerm, ta::CapsizeCost, 2, 3>({10.0, 3.0, 10.0}, {{0.0, 0.0, -3.0}})), 0.0);
+}
+
+// Seeded random points: segments of up to ~0.6 m in any direction (so forward and
+// backward motion, active and inactive hinges), gaps 0.05-0.6 s.
+TEST(TebAnalyticJacobians, AtSeededRandomPoints) {
+  Lcg g{20261214};  // (seed 12345 drew a velocity exactly at the omega hinge's kink)
+  int active_v = 0, active_a = 0, active_o = 0, back = 0;
+  for (int it = 0; it < 200; ++it) {
+    const auto a = pose(g, 0.3), b = pose(g, 0.3), c = pose(g, 0.3);
+    const double dt1 = g(0.05, 0.6), dt2 = g(0.05, 0.6);
+    const tt::KinematicsTerm k{31.6, g(0.5, 2.0)};
+    check_analytic<tt::KinematicsTerm, ta::KinematicsCost, 2, 3, 3>(k, {a, b});
+    const tt::VelocityTerm v{3.16, 1.0, 0.8, 0.2, 1.0, 0.05};
+    const double sv = check_analytic<tt::VelocityTerm, ta::VelocityCost, 2, 3, 3, 1>(v, {a, b, {dt1}});
+    const tt::AccelerationTerm ac{3.16, 1.0, 0.5, 1.0, 0.05};
+    const double sa =
+        check_analytic<tt::AccelerationTerm, ta::AccelerationCost, 2, 3, 3, 3, 1, 1>(ac, {a, b, c, {dt1}, {dt2}});
+    const tt::BoundaryAccelerationTerm ba{3.16, 1.0, 0.5, 1.0, 0.05, g(-0.2, 0.8), g(-1, 1), it % 2 == 0};
+    check_analytic<tt::BoundaryAccelerationTerm, ta::BoundaryAccelerationCost, 2, 3, 3, 1>(ba, {a, b, {dt1}});
+    const tt::ObstacleTerm ob{7.07, g(-0.3, 0.3), g(-0.3, 0.3), 0.5, 0.05};
+    const double so = check_analytic<tt::ObstacleTerm, ta::ObstacleCost, 1, 3>(ob, {a});
+    check_analytic<tt::ViaPointTerm, ta::ViaPointCost, 2, 3>({1.0, g(-1, 1), g(-1, 1)}, {a});
+    check_analytic<tt::CapsizeTerm, ta::CapsizeCost, 2, 3>({10.0, g(-3.1, 3.1), it % 3 == 0 ? 10.0 : 0.0}, {a});
+    check_analytic<tt::TimeTerm, ta::TimeCost, 1, 1>({g(0.5, 2.0)}, {{dt1}});
+    active_v += sv > 0.0, active_a += sa > 0.0, active_o += so > 0.0;
+    back += (b[0] - a[0]) * std::cos(a[2]) + (b[1] - a[1]) * std::sin(a[2]) < 0.0;
+  }
+  // The sample covers both sides of the hinges and both directions of motion.
+  EXPECT_GT(active_v, 20);
+  EXPECT_GT(active_a, 20);
+  EXPECT_GT(active_o, 20);
+  EXPECT_LT(active_o, 200);
+  EXPECT_GT(back, 20);
+  EXPECT_LT(back, 180);
 }
 
 }  // namespace

@@ -43,6 +43,8 @@ class GroundNormalField {
   };
   // Queries clamp (x, y) into the map.
   Sample at(double x, double y) const;
+  // at(x, y).normal alone (the same value, without the height): the solver's hot path.
+  Eigen::Vector3d normal_at(double x, double y) const;
 
   // Per-cell values (the SVD fit) at sample (i, j).
   double cell_z(int i, int j) const { return cz_[idx(i, j)]; }
@@ -52,6 +54,9 @@ class GroundNormalField {
  private:
   std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * g_.nx + i; }
   double gamma(double d) const;
+  // The Kriging weights (9 cells) at (x, y), clamped into the map; the centre cell in ic, jc
+  // and the query's offset from it in cell units in qx, qy.
+  void weights(double x, double y, int* ic, int* jc, double* qx, double* qy, double lambda[9]) const;
   GridGeometry g_;
   GroundNormalFieldConfig cfg_;
   std::vector<double> cz_;

@@ -154,4 +154,275 @@ struct CapsizeTerm {
   }
 };
 
+// ---- The same terms with hand-written Jacobians, for the solver's hot path. Each
+// cost function evaluates its residuals through the templated functor above at
+// T = double (so the cost is the functor's; AutoDiff's Jet evaluation differs only by
+// rounding) and its Jacobian in closed form, taking every hinge's branch on the same
+// comparisons as the functor (as automatic differentiation does).
+// tests/planners/test_teb_terms.cpp checks each one against the automatic derivative
+// and against central differences.
+namespace analytic {
+
+// d/dx of max(0, |x| - (bound - eps)): sign(x) where active (x < 0 -> -1), else 0.
+inline double hinge_abs_slope(double x, double bound, double eps) {
+  const double ax = x < 0.0 ? -x : x;
+  return ax - (bound - eps) > 0.0 ? (x < 0.0 ? -1.0 : 1.0) : 0.0;
+}
+
+// segment_velocity's v and omega with their partial derivatives.
+struct SegmentVelocity {
+  double v, w;
+  double dv_a[2], dv_b[2], dv_dt;  // dv/d(a.x, a.y), dv/d(b.x, b.y), dv/d dt (dv/d yaw = 0)
+  double dw_ayaw, dw_byaw, dw_dt;  // domega/d a.yaw, d b.yaw, d dt
+  SegmentVelocity(const double* a, const double* b, const double* dt) {
+    segment_velocity(a, b, dt, &v, &w);
+    const double dx = b[0] - a[0], dy = b[1] - a[1];
+    const double dist = std::sqrt(dx * dx + dy * dy + 1e-12);
+    const double proj = dx * std::cos(a[2]) + dy * std::sin(a[2]);
+    const double k = (proj >= 0.0 ? 1.0 : -1.0) / (dist * dt[0]);
+    dv_b[0] = k * dx, dv_b[1] = k * dy;
+    dv_a[0] = -dv_b[0], dv_a[1] = -dv_b[1];
+    dv_dt = -v / dt[0];
+    dw_byaw = 1.0 / dt[0];
+    dw_ayaw = -dw_byaw;
+    dw_dt = -w / dt[0];
+  }
+};
+
+// A cost function that remembers its last evaluation and returns it again when called
+// at the same parameter values (compared exactly, so the result is the same as
+// recomputing): Ceres' bounded LM evaluates every accepted point three times (the
+// projected line search with gradient, the candidate's cost, the next iteration's
+// Jacobian). Derived classes implement Compute, which gets every Jacobian block or
+// none. Not thread-safe: the solver runs with num_threads = 1, one object per block.
+template <int R, int... N>
+class MemoCost : public ceres::SizedCostFunction<R, N...> {
+ public:
+  bool Evaluate(double const* const* p, double* r, double** J) const final {
+    constexpr int kBlocks = sizeof...(N);
+    constexpr int kSizes[kBlocks] = {N...};
+    const bool want = J != nullptr;
+    bool same = valid_ && (has_j_ || !want);
+    for (int b = 0, o = 0; same && b < kBlocks; o += kSizes[b], ++b)
+      for (int i = 0; same && i < kSizes[b]; ++i) same = x_[o + i] == p[b][i];
+    if (!same) {
+      double* jb[kBlocks];
+      for (int b = 0, o = 0; b < kBlocks; o += kSizes[b], ++b) jb[b] = j_ + R * o;
+      valid_ = false;
+      if (!Compute(p, r_, want ? jb : nullptr)) return false;
+      for (int b = 0, o = 0; b < kBlocks; o += kSizes[b], ++b)
+        for (int i = 0; i < kSizes[b]; ++i) x_[o + i] = p[b][i];
+      has_j_ = want, valid_ = true;
+    }
+    for (int k = 0; k < R; ++k) r[k] = r_[k];
+    if (want)
+      for (int b = 0, o = 0; b < kBlocks; o += kSizes[b], ++b)
+        if (J[b])
+          for (int k = 0; k < R * kSizes[b]; ++k) J[b][k] = j_[R * o + k];
+    return true;
+  }
+
+ protected:
+  virtual bool Compute(double const* const* p, double* r, double** J) const = 0;
+
+ private:
+  static constexpr int kTotal = (N + ...);
+  mutable bool valid_ = false, has_j_ = false;
+  mutable double x_[kTotal] = {}, r_[R] = {}, j_[R * kTotal] = {};
+};
+
+class TimeCost final : public ceres::SizedCostFunction<1, 1> {
+ public:
+  explicit TimeCost(const TimeTerm& f) : f_(f) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    f_(p[0], r);
+    if (J && J[0]) J[0][0] = f_.sw;
+    return true;
+  }
+
+ private:
+  TimeTerm f_;
+};
+
+class KinematicsCost final : public MemoCost<2, 3, 3> {
+ public:
+  explicit KinematicsCost(const KinematicsTerm& f) : f_(f) {}
+  bool Compute(double const* const* p, double* r, double** J) const override {
+    const double *a = p[0], *b = p[1];
+    f_(a, b, r);
+    if (!J) return true;
+    const double dx = b[0] - a[0], dy = b[1] - a[1];
+    const double ca = std::cos(a[2]), sa = std::sin(a[2]), cb = std::cos(b[2]), sb = std::sin(b[2]);
+    const double nh = f_.sw_nh;
+    // Forward drive: active where the hinge max(0, -proj) is.
+    const bool back = 0.0 - (dx * ca + dy * sa) > 0.0;
+    const double fw = back ? f_.sw_fwd : 0.0;
+    if (J[0]) {
+      double* j = J[0];
+      j[0] = nh * (sa + sb), j[1] = -nh * (ca + cb), j[2] = -nh * (sa * dy + ca * dx);
+      j[3] = fw * ca, j[4] = fw * sa, j[5] = fw * (dx * sa - dy * ca);
+    }
+    if (J[1]) {
+      double* j = J[1];
+      j[0] = -nh * (sa + sb), j[1] = nh * (ca + cb), j[2] = -nh * (sb * dy + cb * dx);
+      j[3] = -fw * ca, j[4] = -fw * sa, j[5] = 0.0;
+    }
+    return true;
+  }
+
+ private:
+  KinematicsTerm f_;
+};
+
+class VelocityCost final : public MemoCost<2, 3, 3, 1> {
+ public:
+  explicit VelocityCost(const VelocityTerm& f) : f_(f) {}
+  bool Compute(double const* const* p, double* r, double** J) const override {
+    f_(p[0], p[1], p[2], r);
+    if (!J) return true;
+    const SegmentVelocity s(p[0], p[1], p[2]);
+    const double gv = f_.sw_v * hinge_abs_slope(s.v, s.v >= 0.0 ? f_.v_max : f_.v_back, f_.eps);
+    const double gw = f_.sw_w * hinge_abs_slope(s.w, f_.w_max, f_.eps);
+    if (J[0]) {
+      double* j = J[0];
+      j[0] = gv * s.dv_a[0], j[1] = gv * s.dv_a[1], j[2] = 0.0;
+      j[3] = 0.0, j[4] = 0.0, j[5] = gw * s.dw_ayaw;
+    }
+    if (J[1]) {
+      double* j = J[1];
+      j[0] = gv * s.dv_b[0], j[1] = gv * s.dv_b[1], j[2] = 0.0;
+      j[3] = 0.0, j[4] = 0.0, j[5] = gw * s.dw_byaw;
+    }
+    if (J[2]) J[2][0] = gv * s.dv_dt, J[2][1] = gw * s.dw_dt;
+    return true;
+  }
+
+ private:
+  VelocityTerm f_;
+};
+
+class AccelerationCost final : public MemoCost<2, 3, 3, 3, 1, 1> {
+ public:
+  explicit AccelerationCost(const AccelerationTerm& f) : f_(f) {}
+  bool Compute(double const* const* p, double* r, double** J) const override {
+    f_(p[0], p[1], p[2], p[3], p[4], r);
+    if (!J) return true;
+    const SegmentVelocity s1(p[0], p[1], p[3]), s2(p[1], p[2], p[4]);
+    const double tsum = p[3][0] + p[4][0];
+    const double qa = 2.0 * (s2.v - s1.v) / tsum, qw = 2.0 * (s2.w - s1.w) / tsum;
+    // r = sw * hinge(q), q = 2 (x2 - x1) / tsum: dr = g (2 / tsum) (dx2 - dx1) - g q / tsum dtsum.
+    const double ga = f_.sw_a * hinge_abs_slope(qa, f_.a_max, f_.eps);
+    const double gw = f_.sw_al * hinge_abs_slope(qw, f_.al_max, f_.eps);
+    const double ka = 2.0 * ga / tsum, kw = 2.0 * gw / tsum;
+    if (J[0]) {
+      double* j = J[0];
+      j[0] = -ka * s1.dv_a[0], j[1] = -ka * s1.dv_a[1], j[2] = 0.0;
+      j[3] = 0.0, j[4] = 0.0, j[5] = -kw * s1.dw_ayaw;
+    }
+    if (J[1]) {
+      double* j = J[1];
+      j[0] = ka * (s2.dv_a[0] - s1.dv_b[0]), j[1] = ka * (s2.dv_a[1] - s1.dv_b[1]), j[2] = 0.0;
+      j[3] = 0.0, j[4] = 0.0, j[5] = kw * (s2.dw_ayaw - s1.dw_byaw);
+    }
+    if (J[2]) {
+      double* j = J[2];
+      j[0] = ka * s2.dv_b[0], j[1] = ka * s2.dv_b[1], j[2] = 0.0;
+      j[3] = 0.0, j[4] = 0.0, j[5] = kw * s2.dw_byaw;
+    }
+    if (J[3]) J[3][0] = -ka * s1.dv_dt - ga * qa / tsum, J[3][1] = -kw * s1.dw_dt - gw * qw / tsum;
+    if (J[4]) J[4][0] = ka * s2.dv_dt - ga * qa / tsum, J[4][1] = kw * s2.dw_dt - gw * qw / tsum;
+    return true;
+  }
+
+ private:
+  AccelerationTerm f_;
+};
+
+class BoundaryAccelerationCost final : public MemoCost<2, 3, 3, 1> {
+ public:
+  explicit BoundaryAccelerationCost(const BoundaryAccelerationTerm& f) : f_(f) {}
+  bool Compute(double const* const* p, double* r, double** J) const override {
+    f_(p[0], p[1], p[2], r);
+    if (!J) return true;
+    const SegmentVelocity s(p[0], p[1], p[2]);
+    const double dt = p[2][0], sg = f_.from_fixed ? 1.0 : -1.0;
+    const double dv = f_.from_fixed ? s.v - f_.v_fixed : f_.v_fixed - s.v;
+    const double dw = f_.from_fixed ? s.w - f_.w_fixed : f_.w_fixed - s.w;
+    // r = sw * hinge(q), q = d / dt with d = sg (x - x_fixed).
+    const double qa = dv / dt, qw = dw / dt;
+    const double ga = f_.sw_a * hinge_abs_slope(qa, f_.a_max, f_.eps);
+    const double gw = f_.sw_al * hinge_abs_slope(qw, f_.al_max, f_.eps);
+    const double ka = sg * ga / dt, kw = sg * gw / dt;
+    if (J[0]) {
+      double* j = J[0];
+      j[0] = ka * s.dv_a[0], j[1] = ka * s.dv_a[1], j[2] = 0.0;
+      j[3] = 0.0, j[4] = 0.0, j[5] = kw * s.dw_ayaw;
+    }
+    if (J[1]) {
+      double* j = J[1];
+      j[0] = ka * s.dv_b[0], j[1] = ka * s.dv_b[1], j[2] = 0.0;
+      j[3] = 0.0, j[4] = 0.0, j[5] = kw * s.dw_byaw;
+    }
+    if (J[2]) J[2][0] = ka * s.dv_dt - ga * qa / dt, J[2][1] = kw * s.dw_dt - gw * qw / dt;
+    return true;
+  }
+
+ private:
+  BoundaryAccelerationTerm f_;
+};
+
+class ObstacleCost final : public MemoCost<1, 3> {
+ public:
+  explicit ObstacleCost(const ObstacleTerm& f) : f_(f) {}
+  bool Compute(double const* const* p, double* r, double** J) const override {
+    f_(p[0], r);
+    if (!J || !J[0]) return true;
+    const double dx = p[0][0] - f_.ox, dy = p[0][1] - f_.oy;
+    const double dist = std::sqrt(dx * dx + dy * dy + 1e-12);
+    const double g = (f_.min_dist + f_.eps) - dist > 0.0 ? -f_.sw / dist : 0.0;
+    J[0][0] = g * dx, J[0][1] = g * dy, J[0][2] = 0.0;
+    return true;
+  }
+
+ private:
+  ObstacleTerm f_;
+};
+
+class ViaPointCost final : public ceres::SizedCostFunction<2, 3> {
+ public:
+  explicit ViaPointCost(const ViaPointTerm& f) : f_(f) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    f_(p[0], r);
+    if (J && J[0]) {
+      double* j = J[0];
+      j[0] = f_.sw, j[1] = 0.0, j[2] = 0.0;
+      j[3] = 0.0, j[4] = f_.sw, j[5] = 0.0;
+    }
+    return true;
+  }
+
+ private:
+  ViaPointTerm f_;
+};
+
+class CapsizeCost final : public MemoCost<2, 3> {
+ public:
+  explicit CapsizeCost(const CapsizeTerm& f) : f_(f) {}
+  bool Compute(double const* const* p, double* r, double** J) const override {
+    f_(p[0], r);
+    if (J && J[0]) {
+      // d wrap(x) / dx = 1 (atan2(sin x, cos x) has unit slope everywhere).
+      double* j = J[0];
+      j[0] = 0.0, j[1] = 0.0, j[2] = f_.sw;
+      j[3] = 0.0, j[4] = 0.0, j[5] = 0.0;
+    }
+    return true;
+  }
+
+ private:
+  CapsizeTerm f_;
+};
+
+}  // namespace analytic
+
 }  // namespace capbench::teb_terms
