@@ -189,48 +189,6 @@ struct SegmentVelocity {
   }
 };
 
-// A cost function that remembers its last evaluation and returns it again when called
-// at the same parameter values (compared exactly, so the result is the same as
-// recomputing): Ceres' bounded LM evaluates every accepted point three times (the
-// projected line search with gradient, the candidate's cost, the next iteration's
-// Jacobian). Derived classes implement Compute, which gets every Jacobian block or
-// none. Not thread-safe: the solver runs with num_threads = 1, one object per block.
-template <int R, int... N>
-class MemoCost : public ceres::SizedCostFunction<R, N...> {
- public:
-  bool Evaluate(double const* const* p, double* r, double** J) const final {
-    constexpr int kBlocks = sizeof...(N);
-    constexpr int kSizes[kBlocks] = {N...};
-    const bool want = J != nullptr;
-    bool same = valid_ && (has_j_ || !want);
-    for (int b = 0, o = 0; same && b < kBlocks; o += kSizes[b], ++b)
-      for (int i = 0; same && i < kSizes[b]; ++i) same = x_[o + i] == p[b][i];
-    if (!same) {
-      double* jb[kBlocks];
-      for (int b = 0, o = 0; b < kBlocks; o += kSizes[b], ++b) jb[b] = j_ + R * o;
-      valid_ = false;
-      if (!Compute(p, r_, want ? jb : nullptr)) return false;
-      for (int b = 0, o = 0; b < kBlocks; o += kSizes[b], ++b)
-        for (int i = 0; i < kSizes[b]; ++i) x_[o + i] = p[b][i];
-      has_j_ = want, valid_ = true;
-    }
-    for (int k = 0; k < R; ++k) r[k] = r_[k];
-    if (want)
-      for (int b = 0, o = 0; b < kBlocks; o += kSizes[b], ++b)
-        if (J[b])
-          for (int k = 0; k < R * kSizes[b]; ++k) J[b][k] = j_[R * o + k];
-    return true;
-  }
-
- protected:
-  virtual bool Compute(double const* const* p, double* r, double** J) const = 0;
-
- private:
-  static constexpr int kTotal = (N + ...);
-  mutable bool valid_ = false, has_j_ = false;
-  mutable double x_[kTotal] = {}, r_[R] = {}, j_[R * kTotal] = {};
-};
-
 class TimeCost final : public ceres::SizedCostFunction<1, 1> {
  public:
   explicit TimeCost(const TimeTerm& f) : f_(f) {}
@@ -244,10 +202,10 @@ class TimeCost final : public ceres::SizedCostFunction<1, 1> {
   TimeTerm f_;
 };
 
-class KinematicsCost final : public MemoCost<2, 3, 3> {
+class KinematicsCost final : public ceres::SizedCostFunction<2, 3, 3> {
  public:
   explicit KinematicsCost(const KinematicsTerm& f) : f_(f) {}
-  bool Compute(double const* const* p, double* r, double** J) const override {
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
     const double *a = p[0], *b = p[1];
     f_(a, b, r);
     if (!J) return true;
@@ -274,10 +232,10 @@ class KinematicsCost final : public MemoCost<2, 3, 3> {
   KinematicsTerm f_;
 };
 
-class VelocityCost final : public MemoCost<2, 3, 3, 1> {
+class VelocityCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
  public:
   explicit VelocityCost(const VelocityTerm& f) : f_(f) {}
-  bool Compute(double const* const* p, double* r, double** J) const override {
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
     f_(p[0], p[1], p[2], r);
     if (!J) return true;
     const SegmentVelocity s(p[0], p[1], p[2]);
@@ -301,10 +259,10 @@ class VelocityCost final : public MemoCost<2, 3, 3, 1> {
   VelocityTerm f_;
 };
 
-class AccelerationCost final : public MemoCost<2, 3, 3, 3, 1, 1> {
+class AccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 3, 1, 1> {
  public:
   explicit AccelerationCost(const AccelerationTerm& f) : f_(f) {}
-  bool Compute(double const* const* p, double* r, double** J) const override {
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
     f_(p[0], p[1], p[2], p[3], p[4], r);
     if (!J) return true;
     const SegmentVelocity s1(p[0], p[1], p[3]), s2(p[1], p[2], p[4]);
@@ -338,10 +296,10 @@ class AccelerationCost final : public MemoCost<2, 3, 3, 3, 1, 1> {
   AccelerationTerm f_;
 };
 
-class BoundaryAccelerationCost final : public MemoCost<2, 3, 3, 1> {
+class BoundaryAccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
  public:
   explicit BoundaryAccelerationCost(const BoundaryAccelerationTerm& f) : f_(f) {}
-  bool Compute(double const* const* p, double* r, double** J) const override {
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
     f_(p[0], p[1], p[2], r);
     if (!J) return true;
     const SegmentVelocity s(p[0], p[1], p[2]);
@@ -371,10 +329,10 @@ class BoundaryAccelerationCost final : public MemoCost<2, 3, 3, 1> {
   BoundaryAccelerationTerm f_;
 };
 
-class ObstacleCost final : public MemoCost<1, 3> {
+class ObstacleCost final : public ceres::SizedCostFunction<1, 3> {
  public:
   explicit ObstacleCost(const ObstacleTerm& f) : f_(f) {}
-  bool Compute(double const* const* p, double* r, double** J) const override {
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
     f_(p[0], r);
     if (!J || !J[0]) return true;
     const double dx = p[0][0] - f_.ox, dy = p[0][1] - f_.oy;
@@ -405,10 +363,10 @@ class ViaPointCost final : public ceres::SizedCostFunction<2, 3> {
   ViaPointTerm f_;
 };
 
-class CapsizeCost final : public MemoCost<2, 3> {
+class CapsizeCost final : public ceres::SizedCostFunction<2, 3> {
  public:
   explicit CapsizeCost(const CapsizeTerm& f) : f_(f) {}
-  bool Compute(double const* const* p, double* r, double** J) const override {
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
     f_(p[0], r);
     if (J && J[0]) {
       // d wrap(x) / dx = 1 (atan2(sin x, cos x) has unit slope everywhere).
