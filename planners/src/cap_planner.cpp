@@ -51,17 +51,25 @@ double TiltExcessCost::tilt(double x, double y) const {
 
 bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) const {
   const double x = p[0][0], y = p[0][1];
-  const double e = tilt(x, y) - xi_none_;
-  r[0] = e > 0.0 ? s_ * e : 0.0;
-  if (jac && jac[0]) {
-    jac[0][0] = jac[0][1] = jac[0][2] = 0.0;
-    if (e > 0.0) {
+  const bool want_j = jac && jac[0];
+  // LM evaluates each accepted point twice (the bounded line search's gradient, then
+  // the next iteration's Jacobian): the last evaluation is kept and reused when the
+  // point repeats. Ceres evaluates serially here (num_threads = 1).
+  if (!(memo_valid_ && x == memo_x_ && y == memo_y_ && (memo_has_j_ || !want_j))) {
+    const double e = tilt(x, y) - xi_none_;
+    memo_r_ = e > 0.0 ? s_ * e : 0.0;
+    memo_j_[0] = memo_j_[1] = 0.0;
+    memo_has_j_ = want_j;
+    if (want_j && e > 0.0) {
       // Central differences of the Kriged normal field, step half a cell: the field is
       // smooth on that scale and its own derivative is not available in closed form.
-      jac[0][0] = s_ * (tilt(x + step_, y) - tilt(x - step_, y)) / (2.0 * step_);
-      jac[0][1] = s_ * (tilt(x, y + step_) - tilt(x, y - step_)) / (2.0 * step_);
+      memo_j_[0] = s_ * (tilt(x + step_, y) - tilt(x - step_, y)) / (2.0 * step_);
+      memo_j_[1] = s_ * (tilt(x, y + step_) - tilt(x, y - step_)) / (2.0 * step_);
     }
+    memo_x_ = x, memo_y_ = y, memo_valid_ = true;
   }
+  r[0] = memo_r_;
+  if (want_j) jac[0][0] = memo_j_[0], jac[0][1] = memo_j_[1], jac[0][2] = 0.0;
   return true;
 }
 

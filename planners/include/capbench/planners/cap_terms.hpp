@@ -19,6 +19,10 @@ class TiltExcessCost final : public ceres::SizedCostFunction<1, 3> {
  private:
   const GroundNormalField& field_;
   double xi_none_, s_, step_;
+  // The last evaluation (not thread-safe: one cost function per residual block, and
+  // the planner's solver is single-threaded).
+  mutable bool memo_valid_ = false, memo_has_j_ = false;
+  mutable double memo_x_ = 0, memo_y_ = 0, memo_r_ = 0, memo_j_[2] = {0, 0};
 };
 
 }  // namespace capbench
