@@ -101,7 +101,9 @@ Experiment load_experiment(const std::string& path) {
   }
 
   e.settings = read_key_values(r, "settings");
-  for (const auto& [k, val] : e.settings) {
+  for (const auto& kv : e.settings) {
+    const std::string& k = kv.first;  // not a structured binding: clang 14 cannot capture those
+    const std::string& val = kv.second;
     bool known = false;
     as_file_error(r, "settings", [&] { known = apply_episode_setting(e.episode, k, val); });
     if (!known) r.fail("settings", "'" + k + "': only episode.*, sim.* and mpc.* keys belong here (planner keys go under planners[].set)");

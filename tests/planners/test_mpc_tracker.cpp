@@ -68,8 +68,11 @@ RunStats run_closed_loop(const TimedTrajectory& ref, Pose2 start, double duratio
 }
 
 TEST(MpcTracker, TracksStraightLineFromAnOffset) {
-  const auto ref = make_traj([](double t) { return Pose2{0.8 * t, 0.0, 0.0}; }, 20.0);
-  const RunStats s = run_closed_loop(ref, {0.0, 0.3, 0.2}, 15.0, 5.0);
+  // 0.6 m/s: catching up from the offset needs headroom below the tracker's v_max (0.8,
+  // the planners' limit; in the episode loop each replan re-anchors the reference at
+  // the robot, so a lag does not accumulate there).
+  const auto ref = make_traj([](double t) { return Pose2{0.6 * t, 0.0, 0.0}; }, 20.0);
+  const RunStats s = run_closed_loop(ref, {0.0, 0.3, 0.2}, 15.0, 8.0);
   EXPECT_TRUE(s.all_ok);
   EXPECT_LT(s.max_err_after_settle, 0.03);
   EXPECT_LT(s.final_err, 0.01);

@@ -33,8 +33,12 @@ struct MpcConfig {
   double r_v = 0.1;            // weight of the speed deviation [s^2/m^2]
   double r_omega = 0.1;        // weight of the yaw-rate deviation [s^2/rad^2]
   double v_min = -0.3;         // [m/s] reverse allowed, a little
-  double v_max = 1.0;          // [m/s] above the planner's 0.8 so that the tracker can catch up
-  double omega_max = 1.5;      // [rad/s] |omega| bound
+  // The planners' limits (Table I: v_max 0.8 m/s for every planner), so the robot never
+  // drives faster than the plan allows. (Earlier 1.0 and 1.5, to let the tracker catch
+  // up: on hilliness's target-only task, 6 paired repetitions, CAP reached 5/6 either
+  // way, with Upsilon 0.97 -> 0.87 rad and T 53.8 -> 49.7 s at the planners' limits.)
+  double v_max = 0.8;          // [m/s]
+  double omega_max = 1.0;      // [rad/s] |omega| bound
   double accel_max = 1.0;      // [m/s^2] |dv/dt| bound
   double yaw_accel_max = 3.0;  // [rad/s^2] |domega/dt| bound
   double rate_weight = 100.0;  // weight of the rate hinge beyond the first step
