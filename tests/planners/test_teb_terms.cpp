@@ -19,6 +19,23 @@ namespace {
 
 namespace tt = teb_terms;
 
+// Central differences (step h) of `cost`'s residuals in parameter i of block b at x.
+template <int R>
+std::array<double, R> central_difference(const ceres::CostFunction& cost, const std::vector<std::vector<double>>& x,
+                                         std::size_t b, int i, double h) {
+  std::vector<std::vector<double>> xp = x, xm = x;
+  xp[b][static_cast<std::size_t>(i)] += h;
+  xm[b][static_cast<std::size_t>(i)] -= h;
+  std::vector<const double*> pp, pm;
+  for (auto& v : xp) pp.push_back(v.data());
+  for (auto& v : xm) pm.push_back(v.data());
+  std::array<double, R> rp{}, rm{}, d{};
+  EXPECT_TRUE(cost.Evaluate(pp.data(), rp.data(), nullptr));
+  EXPECT_TRUE(cost.Evaluate(pm.data(), rm.data(), nullptr));
+  for (std::size_t r = 0; r < static_cast<std::size_t>(R); ++r) d[r] = (rp[r] - rm[r]) / (2 * h);
+  return d;
+}
+
 // Compares the Jacobians of AutoDiff and central differences at `x` (one vector per block).
 template <typename Functor, int R, int... N>
 void check(const Functor& f, std::vector<std::vector<double>> x, double tol = 1e-6) {
@@ -42,19 +59,9 @@ void check(const Functor& f, std::vector<std::vector<double>> x, double tol = 1e
   double nonzero = 0;
   for (std::size_t b = 0; b < sizes.size(); ++b) {
     for (int i = 0; i < sizes[b]; ++i) {
-      // Our own central difference, step h.
-      const double h = 1e-6;
-      std::vector<std::vector<double>> xp = x, xm = x;
-      xp[b][static_cast<std::size_t>(i)] += h;
-      xm[b][static_cast<std::size_t>(i)] -= h;
-      std::vector<const double*> pp, pm;
-      for (auto& v : xp) pp.push_back(v.data());
-      for (auto& v : xm) pm.push_back(v.data());
-      std::array<double, R> rp{}, rm{};
-      ASSERT_TRUE(ad.Evaluate(pp.data(), rp.data(), nullptr));
-      ASSERT_TRUE(ad.Evaluate(pm.data(), rm.data(), nullptr));
+      const std::array<double, R> d = central_difference<R>(ad, x, b, i, 1e-6);  // our own, step 1e-6
       for (int r = 0; r < R; ++r) {
-        const double fd = (rp[static_cast<std::size_t>(r)] - rm[static_cast<std::size_t>(r)]) / (2 * h);
+        const double fd = d[static_cast<std::size_t>(r)];
         const double a = ja[b][static_cast<std::size_t>(r * sizes[b] + i)];
         const double n = jn[b][static_cast<std::size_t>(r * sizes[b] + i)];
         EXPECT_NEAR(a, fd, tol * std::max(1.0, std::abs(fd))) << "block " << b << " param " << i << " residual " << r;
@@ -102,19 +109,10 @@ double check_analytic(const Functor& f, std::vector<std::vector<double>> x) {
   double sum = 0;
   for (std::size_t b = 0; b < sizes.size(); ++b) {
     for (int i = 0; i < sizes[b]; ++i) {
-      const double h = 1e-6;
-      std::vector<std::vector<double>> xp = x, xm = x;
-      xp[b][static_cast<std::size_t>(i)] += h;
-      xm[b][static_cast<std::size_t>(i)] -= h;
-      std::vector<const double*> pp, pm;
-      for (auto& v : xp) pp.push_back(v.data());
-      for (auto& v : xm) pm.push_back(v.data());
-      std::array<double, R> rp{}, rm{};
-      EXPECT_TRUE(an.Evaluate(pp.data(), rp.data(), nullptr));
-      EXPECT_TRUE(an.Evaluate(pm.data(), rm.data(), nullptr));
+      const std::array<double, R> d = central_difference<R>(an, x, b, i, 1e-6);
       for (int r = 0; r < R; ++r) {
         const std::size_t e = static_cast<std::size_t>(r * sizes[b] + i);
-        const double fd = (rp[static_cast<std::size_t>(r)] - rm[static_cast<std::size_t>(r)]) / (2 * h);
+        const double fd = d[static_cast<std::size_t>(r)];
         EXPECT_NEAR(jn[b][e], ja[b][e], 1e-10 * std::max(1.0, std::abs(ja[b][e])))
             << "vs autodiff: block " << b << " param " << i << " residual " << r;
         EXPECT_NEAR(jn[b][e], fd, 1e-6 * std::max(1.0, std::abs(fd)))
