@@ -109,9 +109,7 @@ class CapsizeHook final : public TebTermHook {
     kind_.assign(band.size(), 0);
     for (std::size_t k = 0; k < band.size(); ++k) {
       const auto& p = band.poses[k];
-      const TraversableOrientation to(field_.at(p[0], p[1]).normal, model_, cfg_.tip_margin);
-      kind_[k] = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
-      theta_c_[k] = to.theta_c(p[2]);
+      classify(p[0], p[1], p[2], &kind_[k], &theta_c_[k]);
     }
     seg_theta_c_.assign(band.size() > 0 ? band.size() - 1 : 0, 0.0);
     seg_kind_.assign(seg_theta_c_.size(), 0);
@@ -119,11 +117,8 @@ class CapsizeHook final : public TebTermHook {
     for (std::size_t k = 0; k + 1 < band.size(); ++k) {
       const auto& a = band.poses[k];
       const auto& b = band.poses[k + 1];
-      const double yaw = a[2] + 0.5 * wrap_angle(b[2] - a[2]);
-      const TraversableOrientation to(field_.at(0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])).normal, model_,
-                                      cfg_.tip_margin);
-      seg_kind_[k] = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
-      seg_theta_c_[k] = to.theta_c(yaw);
+      classify(0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * wrap_angle(b[2] - a[2]), &seg_kind_[k],
+               &seg_theta_c_[k]);
     }
   }
 
@@ -153,6 +148,14 @@ class CapsizeHook final : public TebTermHook {
   }
 
  private:
+  // At (x, y) with heading yaw: kind 0 every heading traversable, 1 some, 2 none; and
+  // theta_c, the centre of the traversable interval nearest yaw.
+  void classify(double x, double y, double yaw, int* kind, double* theta_c) const {
+    const TraversableOrientation to(field_.normal_at(x, y), model_, cfg_.tip_margin);
+    *kind = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
+    *theta_c = to.theta_c(yaw);
+  }
+
   const GroundNormalField& field_;
   const RobotModel& model_;
   const CapConfig& cfg_;

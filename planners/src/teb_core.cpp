@@ -56,9 +56,7 @@ void require(bool ok, const std::string& prefix, const char* field, V v, const c
 
 void TebConfig::validate(const std::string& p) const {
   const auto pos = [&](const char* f, double v) { require(std::isfinite(v) && v > 0.0, p, f, v, "must be > 0"); };
-  const auto nonneg = [&](const char* f, double v) {
-    require(std::isfinite(v) && v >= 0.0, p, f, v, "must be >= 0");
-  };
+  const auto nonneg = [&](const char* f, double v) { require(std::isfinite(v) && v >= 0.0, p, f, v, "must be >= 0"); };
   pos("dt_ref", dt_ref);
   nonneg("dt_hysteresis", dt_hysteresis);
   require(dt_hysteresis < dt_ref, p, "dt_hysteresis", dt_hysteresis, "must be < dt_ref");
@@ -164,7 +162,8 @@ void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_y
     double yaw = dir;
     if (i == 0) yaw = state.pose.yaw;
     if (i == segments && goal_yaw_fixed) yaw = goal.yaw;
-    band_.poses.push_back({state.pose.x + f * (goal.x - state.pose.x), state.pose.y + f * (goal.y - state.pose.y), yaw});
+    band_.poses.push_back(
+        {state.pose.x + f * (goal.x - state.pose.x), state.pose.y + f * (goal.y - state.pose.y), yaw});
   }
   band_.dt.assign(static_cast<std::size_t>(segments), dt);
 }
@@ -272,15 +271,17 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
     }
     const double sw_a = std::sqrt(c.w_acceleration), sw_al = std::sqrt(c.w_alpha);
     for (std::size_t k = 0; k + 2 < n; ++k) {
-      problem.AddResidualBlock(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}), nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(),
+      problem.AddResidualBlock(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}), nullptr,
+                               band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(),
                                &band_.dt[k], &band_.dt[k + 1]);
     }
     // The robot's measured velocity at the start, standstill at the goal.
-    problem.AddResidualBlock(new ta::BoundaryAccelerationCost(
-                                 {sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}),
-                             nullptr, band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]);
     problem.AddResidualBlock(
-        new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}), nullptr, band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]);
+        new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}),
+        nullptr, band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]);
+    problem.AddResidualBlock(
+        new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}), nullptr,
+        band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]);
 
     // Obstacles: the nearest obstacle sample of each free pose, held fixed during LM.
     const double w_obs = c.w_obstacle * std::pow(c.w_obstacle_growth, outer);
@@ -290,8 +291,8 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
         if (!pb.map->nearest_obstacle(band_.poses[k][0], band_.poses[k][1], &o)) continue;
         const double d = std::hypot(band_.poses[k][0] - o.x(), band_.poses[k][1] - o.y());
         if (d > 2.0 * (c.min_obstacle_dist + eps) + 0.5) continue;
-        problem.AddResidualBlock(
-            new ta::ObstacleCost({std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}), nullptr, band_.poses[k].data());
+        problem.AddResidualBlock(new ta::ObstacleCost({std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}),
+                                 nullptr, band_.poses[k].data());
       }
     }
     // Via points: each attracts the nearest free pose, associated in path order.
@@ -305,7 +306,8 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
           if (d < bd) bd = d, best = k;
         }
         from = best;
-        problem.AddResidualBlock(new ta::ViaPointCost({std::sqrt(c.w_via), v.x(), v.y()}), nullptr, band_.poses[best].data());
+        problem.AddResidualBlock(new ta::ViaPointCost({std::sqrt(c.w_via), v.x(), v.y()}), nullptr,
+                                 band_.poses[best].data());
       }
     }
     if (hook) hook->add_terms(problem, band_, 1, goal_yaw_fixed ? n - 2 : n - 1);

@@ -36,6 +36,20 @@ std::array<double, R> central_difference(const ceres::CostFunction& cost, const 
   return d;
 }
 
+// Jacobian storage for a cost function with blocks of `sizes`, every entry `fill`, and
+// the pointer array Ceres' Evaluate takes.
+struct JacobianBuffers {
+  std::vector<std::vector<double>> j;
+  std::vector<double*> ptr;
+  template <std::size_t B>
+  JacobianBuffers(const std::array<int, B>& sizes, int residuals, double fill) : j(B) {
+    for (std::size_t b = 0; b < B; ++b) {
+      j[b].assign(static_cast<std::size_t>(residuals * sizes[b]), fill);
+      ptr.push_back(j[b].data());
+    }
+  }
+};
+
 // Compares the Jacobians of AutoDiff and central differences at `x` (one vector per block).
 template <typename Functor, int R, int... N>
 void check(const Functor& f, std::vector<std::vector<double>> x, double tol = 1e-6) {
@@ -45,17 +59,12 @@ void check(const Functor& f, std::vector<std::vector<double>> x, double tol = 1e
   constexpr std::array<int, sizeof...(N)> sizes = {N...};
   std::vector<const double*> params;
   for (auto& b : x) params.push_back(b.data());
-  std::vector<std::vector<double>> ja(sizes.size()), jn(sizes.size());
-  std::vector<double*> pa, pn;
-  for (std::size_t b = 0; b < sizes.size(); ++b) {
-    ja[b].resize(R * sizes[b]);
-    jn[b].resize(R * sizes[b]);
-    pa.push_back(ja[b].data());
-    pn.push_back(jn[b].data());
-  }
+  JacobianBuffers bufa(sizes, R, 0.0), bufn(sizes, R, 0.0);
+  auto& ja = bufa.j;
+  auto& jn = bufn.j;
   std::array<double, R> ra{}, rn{};
-  ASSERT_TRUE(ad.Evaluate(params.data(), ra.data(), pa.data()));
-  ASSERT_TRUE(nd.Evaluate(params.data(), rn.data(), pn.data()));
+  ASSERT_TRUE(ad.Evaluate(params.data(), ra.data(), bufa.ptr.data()));
+  ASSERT_TRUE(nd.Evaluate(params.data(), rn.data(), bufn.ptr.data()));
   double nonzero = 0;
   for (std::size_t b = 0; b < sizes.size(); ++b) {
     for (int i = 0; i < sizes[b]; ++i) {
@@ -89,17 +98,12 @@ double check_analytic(const Functor& f, std::vector<std::vector<double>> x) {
   constexpr std::array<int, sizeof...(N)> sizes = {N...};
   std::vector<const double*> params;
   for (auto& b : x) params.push_back(b.data());
-  std::vector<std::vector<double>> ja(sizes.size()), jn(sizes.size());
-  std::vector<double*> pa, pn;
-  for (std::size_t b = 0; b < sizes.size(); ++b) {
-    ja[b].assign(R * sizes[b], 0.0);
-    jn[b].assign(R * sizes[b], -7.0);  // every entry must be written
-    pa.push_back(ja[b].data());
-    pn.push_back(jn[b].data());
-  }
+  JacobianBuffers bufa(sizes, R, 0.0), bufn(sizes, R, -7.0);  // -7: every entry must be written
+  auto& ja = bufa.j;
+  auto& jn = bufn.j;
   std::array<double, R> ra{}, rn{};
-  EXPECT_TRUE(ad.Evaluate(params.data(), ra.data(), pa.data()));
-  EXPECT_TRUE(an.Evaluate(params.data(), rn.data(), pn.data()));
+  EXPECT_TRUE(ad.Evaluate(params.data(), ra.data(), bufa.ptr.data()));
+  EXPECT_TRUE(an.Evaluate(params.data(), rn.data(), bufn.ptr.data()));
   // The same functor at T = double and at T = Jet: equal to rounding (Jet arithmetic may
   // contract or order operations differently).
   for (int r = 0; r < R; ++r) {
