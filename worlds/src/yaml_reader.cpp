@@ -1,22 +1,77 @@
 #include "capbench/worlds/yaml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 namespace capbench {
 
+namespace {
+
+// Byte offset of the first byte that is not part of well-formed UTF-8 (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF), or npos. YAML text is Unicode
+// but yaml-cpp passes any bytes through, and they would break every JSON output later.
+std::size_t first_invalid_utf8(const std::string& s) {
+  std::size_t i = 0;
+  const std::size_t n = s.size();
+  while (i < n) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    int len = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF)
+      len = 2;
+    else if (c == 0xE0)
+      len = 3, lo = 0xA0;
+    else if (c == 0xED)
+      len = 3, hi = 0x9F;
+    else if (c >= 0xE1 && c <= 0xEF)
+      len = 3;
+    else if (c == 0xF0)
+      len = 4, lo = 0x90;
+    else if (c >= 0xF1 && c <= 0xF3)
+      len = 4;
+    else if (c == 0xF4)
+      len = 4, hi = 0x8F;
+    else
+      return i;
+    if (i + static_cast<std::size_t>(len) > n) return i;
+    for (int k = 1; k < len; ++k) {
+      const auto b = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
+      if (k == 1 ? (b < lo || b > hi) : (b < 0x80 || b > 0xBF)) return i;
+    }
+    i += static_cast<std::size_t>(len);
+  }
+  return std::string::npos;
+}
+
+}  // namespace
+
 YAML::Node load_yaml_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path, "", "file not found");
   if (std::filesystem::is_directory(path)) throw InputError(path, "", "is a directory, expected a YAML file");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream buf;
+  if (!in || !(buf << in.rdbuf())) {
+    if (std::filesystem::file_size(path) > 0) throw InputError(path, "", "cannot be read");
+  }
+  const std::string text = buf.str();
+  if (const std::size_t bad = first_invalid_utf8(text); bad != std::string::npos) {
+    const int line =
+        1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(bad), '\n'));
+    throw InputError(path, "", "not valid UTF-8 (byte offset " + std::to_string(bad) + ")", line);
+  }
   try {
-    YAML::Node n = YAML::LoadFile(path);
+    YAML::Node n = YAML::Load(text);
     if (!n.IsDefined() || n.IsNull()) throw InputError(path, "", "empty YAML document");
     return n;
   } catch (const YAML::ParserException& e) {
     throw InputError(path, "", "YAML syntax error: " + e.msg, e.mark.line + 1);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path, "", "cannot be read");
   }
 }
 
