@@ -68,17 +68,16 @@ class UnevenHook final : public TebTermHook {
     }
   }
 
-  void add_terms(ceres::Problem& problem, Band& band, std::size_t first, std::size_t last) override {
+  void add_terms(TermSink& sink, Band& band, std::size_t first, std::size_t last) override {
     namespace tt = teb_terms;
     const TebConfig& c = cfg_.teb;
     const double eps = c.penalty_epsilon;
     const std::size_t n = band.size();
     const double sw = std::sqrt(cfg_.w_terrain);
     for (std::size_t k = first; k <= last && k < n; ++k) {
-      problem.AddResidualBlock(new ceres::NumericDiffCostFunction<TerrainHinge, ceres::CENTRAL, 2, 3>(new TerrainHinge{
-                                   &map_, cfg_.pca, sw, cfg_.cos_xi_min, cfg_.cos_xi_margin, cfg_.sigma_max,
-                                   cfg_.sigma_margin}),
-                               nullptr, band.poses[k].data());
+      sink.add(new ceres::NumericDiffCostFunction<TerrainHinge, ceres::CENTRAL, 2, 3>(new TerrainHinge{
+                   &map_, cfg_.pca, sw, cfg_.cos_xi_min, cfg_.cos_xi_margin, cfg_.sigma_max, cfg_.sigma_margin}),
+               {band.poses[k].data()});
     }
     // The core already bounds v, omega, a at the flat-ground limits; where the ground
     // tilts, add the same terms at the corrected (tighter) limits.
@@ -88,18 +87,18 @@ class UnevenHook final : public TebTermHook {
     for (std::size_t k = 0; k + 1 < n; ++k) {
       const double fv = std::min(fv_[k], fv_[k + 1]), fw = std::min(fw_[k], fw_[k + 1]);
       if (fv > kFlat && fw > kFlat) continue;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::VelocityTerm, 2, 3, 3, 1>(new tt::VelocityTerm{
-                                   sv, so, c.v_max * fv, c.v_max_backwards * fv, c.omega_max * fw, eps}),
-                               nullptr, band.poses[k].data(), band.poses[k + 1].data(), &band.dt[k]);
+      sink.add(new ceres::AutoDiffCostFunction<tt::VelocityTerm, 2, 3, 3, 1>(
+                   new tt::VelocityTerm{sv, so, c.v_max * fv, c.v_max_backwards * fv, c.omega_max * fw, eps}),
+               {band.poses[k].data(), band.poses[k + 1].data(), &band.dt[k]});
     }
     for (std::size_t k = 0; k + 2 < n; ++k) {
       const double fv = std::min({fv_[k], fv_[k + 1], fv_[k + 2]});
       const double fw = std::min({fw_[k], fw_[k + 1], fw_[k + 2]});
       if (fv > kFlat && fw > kFlat) continue;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<tt::AccelerationTerm, 2, 3, 3, 3, 1, 1>(
-                                   new tt::AccelerationTerm{sa, sal, c.a_max * fv, c.alpha_max * fw, eps}),
-                               nullptr, band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(),
-                               &band.dt[k], &band.dt[k + 1]);
+      sink.add(
+          new ceres::AutoDiffCostFunction<tt::AccelerationTerm, 2, 3, 3, 3, 1, 1>(
+              new tt::AccelerationTerm{sa, sal, c.a_max * fv, c.alpha_max * fw, eps}),
+          {band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(), &band.dt[k], &band.dt[k + 1]});
     }
   }
 
@@ -141,10 +140,12 @@ void UnevenConfig::validate() const {
   if (!(cos_xi_min >= 0.0 && cos_xi_min < 1.0)) fail("cos_xi_min", cos_xi_min, "must be in [0, 1)");
   if (!(std::isfinite(sigma_max) && sigma_max > 0.0)) fail("sigma_max", sigma_max, "must be > 0");
   if (!(cos_xi_margin >= 0.0 && cos_xi_margin < 1.0)) fail("cos_xi_margin", cos_xi_margin, "must be in [0, 1)");
-  if (!(sigma_margin >= 0.0 && sigma_margin < sigma_max)) fail("sigma_margin", sigma_margin, "must be in [0, sigma_max)");
+  if (!(sigma_margin >= 0.0 && sigma_margin < sigma_max))
+    fail("sigma_margin", sigma_margin, "must be in [0, sigma_max)");
   if (!(std::isfinite(w_terrain) && w_terrain >= 0.0)) fail("w_terrain", w_terrain, "must be >= 0");
   if (!(std::isfinite(goal_margin) && goal_margin >= 0.0)) fail("goal_margin", goal_margin, "must be >= 0");
-  if (!(std::isfinite(subgoal_reach_m) && subgoal_reach_m > 0.0)) fail("subgoal_reach_m", subgoal_reach_m, "must be > 0");
+  if (!(std::isfinite(subgoal_reach_m) && subgoal_reach_m > 0.0))
+    fail("subgoal_reach_m", subgoal_reach_m, "must be > 0");
   if (!(std::isfinite(goal_search_m) && goal_search_m >= 0.0)) fail("goal_search_m", goal_search_m, "must be >= 0");
   try {
     front.validate();
@@ -313,7 +314,8 @@ PlanResult UnevenPlanner::plan_new(const PlanningProblem& pb) {
   for (std::size_t k = 0; k + 1 < band.poses.size(); ++k) {
     const double ds = std::hypot(band.poses[k + 1][0] - band.poses[k][0], band.poses[k + 1][1] - band.poses[k][1]);
     const double sm = s + 0.5 * ds;
-    const double v = std::min({vc, std::sqrt(v0 * v0 + 2.0 * ac * sm), std::sqrt(2.0 * ac * std::max(0.0, total - sm))});
+    const double v =
+        std::min({vc, std::sqrt(v0 * v0 + 2.0 * ac * sm), std::sqrt(2.0 * ac * std::max(0.0, total - sm))});
     band.dt.push_back(std::max(0.05, ds / std::max(v, 1e-3)));
     s += ds;
   }

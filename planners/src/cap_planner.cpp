@@ -27,15 +27,14 @@ using Field = TebField;
 // Every configurable field by its key, so set(), from_yaml() and keys() cannot drift apart.
 std::vector<std::pair<std::string, Field>> fields(CapConfig& c) {
   std::vector<std::pair<std::string, Field>> f = teb_config_fields(c.teb);
-  f.insert(f.end(), {
-          {"w_capsize", &c.w_capsize},
-          {"none_penalty", &c.none_penalty},
-          {"tip_margin", &c.tip_margin},
-          {"w_tilt_excess", &c.w_tilt_excess},
-          {"goal_margin", &c.goal_margin},
-          {"segment_terms", &c.segment_terms},
-          {"variogram_range_cells", &c.gnf.variogram_range_cells},
-          {"fit_radius", &c.gnf.fit_radius}});
+  f.insert(f.end(), {{"w_capsize", &c.w_capsize},
+                     {"none_penalty", &c.none_penalty},
+                     {"tip_margin", &c.tip_margin},
+                     {"w_tilt_excess", &c.w_tilt_excess},
+                     {"goal_margin", &c.goal_margin},
+                     {"segment_terms", &c.segment_terms},
+                     {"variogram_range_cells", &c.gnf.variogram_range_cells},
+                     {"fit_radius", &c.gnf.fit_radius}});
   return f;
 }
 
@@ -122,28 +121,27 @@ class CapsizeHook final : public TebTermHook {
     }
   }
 
-  void add_terms(ceres::Problem& problem, Band& band, std::size_t first, std::size_t last) override {
+  void add_terms(TermSink& sink, Band& band, std::size_t first, std::size_t last) override {
     const double sw = std::sqrt(cfg_.w_capsize);
     const double s_none = std::sqrt(cfg_.w_capsize * cfg_.none_penalty);
     for (std::size_t k = first; k <= last && k < band.size(); ++k) {
       if (kind_[k] == 2 && s_excess_ > 0.0)
-        problem.AddResidualBlock(new TiltExcessCost(field_, xi_none_, s_excess_), nullptr, band.poses[k].data());
+        sink.add(new TiltExcessCost(field_, xi_none_, s_excess_), {band.poses[k].data()});
       if (kind_[k] == 0) continue;  // every heading traversable: f_theta = 0
-      problem.AddResidualBlock(
-          new teb_terms::analytic::CapsizeCost({sw, theta_c_[k], kind_[k] == 2 ? s_none : 0.0}), nullptr,
-          band.poses[k].data());
+      sink.add(new teb_terms::analytic::CapsizeCost({sw, theta_c_[k], kind_[k] == 2 ? s_none : 0.0}),
+               {band.poses[k].data()});
     }
     // Segments with at least one free pose (a pose is free when first <= k <= last).
     for (std::size_t k = 0; k < seg_kind_.size(); ++k) {
       const bool free_a = k >= first && k <= last, free_b = k + 1 >= first && k + 1 <= last;
       if (!free_a && !free_b) continue;
       if (seg_kind_[k] == 2 && s_excess_ > 0.0)
-        problem.AddResidualBlock(new SegmentTiltExcessCost(field_, xi_none_, s_excess_), nullptr,
-                                 band.poses[k].data(), band.poses[k + 1].data());
+        sink.add(new SegmentTiltExcessCost(field_, xi_none_, s_excess_),
+                 {band.poses[k].data(), band.poses[k + 1].data()});
       if (seg_kind_[k] == 0) continue;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SegmentCapsizeTerm, 2, 3, 3>(
-                                   new SegmentCapsizeTerm{sw, seg_theta_c_[k], seg_kind_[k] == 2 ? s_none : 0.0}),
-                               nullptr, band.poses[k].data(), band.poses[k + 1].data());
+      sink.add(new ceres::AutoDiffCostFunction<SegmentCapsizeTerm, 2, 3, 3>(
+                   new SegmentCapsizeTerm{sw, seg_theta_c_[k], seg_kind_[k] == 2 ? s_none : 0.0}),
+               {band.poses[k].data(), band.poses[k + 1].data()});
     }
   }
 
@@ -293,7 +291,8 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
     const Pose3 p3 = map_se2_to_se3(poses[k], field, model_);
     // H as Eq. 8 defines it (no margin): the static truth, not the planner's reserve.
     const TraversableOrientation to(p3.normal, model_);
-    diag_.push_back({t, p3.p.z(), p3.roll, p3.pitch, to.H(poses[k].yaw), stability_margin(p3.normal, poses[k].yaw, model_)});
+    diag_.push_back(
+        {t, p3.p.z(), p3.roll, p3.pitch, to.H(poses[k].yaw), stability_margin(p3.normal, poses[k].yaw, model_)});
   }
   return res;
 }

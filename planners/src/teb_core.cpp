@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "capbench/planners/teb_terms.hpp"
@@ -37,12 +38,25 @@ std::vector<std::pair<std::string, TebField>> teb_config_fields(TebConfig& t) {
           {"w_obstacle", &t.w_obstacle},
           {"w_obstacle_growth", &t.w_obstacle_growth},
           {"w_via", &t.w_via},
-          {"goal_jump", &t.goal_jump}};
+          {"goal_jump", &t.goal_jump},
+          {"band_lm", &t.band_lm}};
 }
 
 namespace {
 
 constexpr double kMinDt = 0.01;  // [s] lower bound of a time gap: keeps every velocity finite
+
+// TermSink for ceres::Problem (the default solver).
+class CeresSink final : public TermSink {
+ public:
+  explicit CeresSink(ceres::Problem& p) : p_(p) {}
+  void add(ceres::CostFunction* cost, std::initializer_list<double*> blocks) override {
+    p_.AddResidualBlock(cost, nullptr, std::vector<double*>(blocks));
+  }
+
+ private:
+  ceres::Problem& p_;
+};
 
 template <typename V>
 void require(bool ok, const std::string& prefix, const char* field, V v, const char* rule) {
@@ -86,6 +100,7 @@ void TebConfig::validate(const std::string& p) const {
           "must be >= 1");
   nonneg("w_via", w_via);
   pos("goal_jump", goal_jump);
+  require(band_lm == 0 || band_lm == 1, p, "band_lm", band_lm, "must be 0 or 1");
 }
 
 TimedTrajectory Band::to_trajectory() const {
@@ -246,42 +261,65 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
     const std::size_t n = band_.size();
     if (hook) hook->prepare(band_);
 
-    ceres::Problem problem;
-    for (std::size_t k = 0; k < n; ++k) problem.AddParameterBlock(band_.poses[k].data(), 3);
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-      problem.AddParameterBlock(&band_.dt[k], 1);
-      problem.SetParameterLowerBound(&band_.dt[k], 0, kMinDt);
+    // Parameter blocks, interleaved pose k, dt k (J^T J stays banded); the start pose
+    // is fixed, the goal pose fixed or (free goal heading) only its yaw free.
+    BandLm lm;
+    std::optional<ceres::Problem> ceres_problem;
+    std::optional<CeresSink> ceres_sink;
+    const bool use_ceres = c.band_lm == 0;
+    if (use_ceres) ceres_sink.emplace(ceres_problem.emplace());
+    ceres::Problem* problem = use_ceres ? &*ceres_problem : nullptr;
+    TermSink& sink = use_ceres ? static_cast<TermSink&>(*ceres_sink) : lm;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (use_ceres) {
+        problem->AddParameterBlock(band_.poses[k].data(), 3);
+        if (k + 1 < n) {
+          problem->AddParameterBlock(&band_.dt[k], 1);
+          problem->SetParameterLowerBound(&band_.dt[k], 0, kMinDt);
+        }
+      } else {
+        lm.add_block(band_.poses[k].data(), 3);
+        if (k + 1 < n) {
+          lm.add_block(&band_.dt[k], 1);
+          lm.set_lower_bound(&band_.dt[k], 0, kMinDt);
+        }
+      }
     }
-    problem.SetParameterBlockConstant(band_.poses[0].data());
-    if (goal_yaw_fixed) {
-      problem.SetParameterBlockConstant(band_.poses[n - 1].data());
+    if (use_ceres) {
+      problem->SetParameterBlockConstant(band_.poses[0].data());
+      if (goal_yaw_fixed) {
+        problem->SetParameterBlockConstant(band_.poses[n - 1].data());
+      } else {
+        problem->SetManifold(band_.poses[n - 1].data(), new ceres::SubsetManifold(3, {0, 1}));
+      }
     } else {
-      problem.SetManifold(band_.poses[n - 1].data(), new ceres::SubsetManifold(3, {0, 1}));
+      lm.set_constant(band_.poses[0].data());
+      lm.set_constant(band_.poses[n - 1].data(), 0);
+      lm.set_constant(band_.poses[n - 1].data(), 1);
+      if (goal_yaw_fixed) lm.set_constant(band_.poses[n - 1].data(), 2);
     }
 
     const double sw_t = std::sqrt(c.w_time);
     for (std::size_t k = 0; k + 1 < n; ++k) {
-      problem.AddResidualBlock(new ta::TimeCost({sw_t}), nullptr, &band_.dt[k]);
-      problem.AddResidualBlock(
-          new ta::KinematicsCost({std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}), nullptr,
-          band_.poses[k].data(), band_.poses[k + 1].data());
-      problem.AddResidualBlock(new ta::VelocityCost({std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max,
-                                                     c.v_max_backwards, c.omega_max, eps}),
-                               nullptr, band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]);
+      sink.add(new ta::TimeCost({sw_t}), {&band_.dt[k]});
+      sink.add(new ta::KinematicsCost({std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}),
+               {band_.poses[k].data(), band_.poses[k + 1].data()});
+      sink.add(new ta::VelocityCost(
+                   {std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max, c.v_max_backwards, c.omega_max, eps}),
+               {band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]});
     }
     const double sw_a = std::sqrt(c.w_acceleration), sw_al = std::sqrt(c.w_alpha);
     for (std::size_t k = 0; k + 2 < n; ++k) {
-      problem.AddResidualBlock(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}), nullptr,
-                               band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(),
-                               &band_.dt[k], &band_.dt[k + 1]);
+      sink.add(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}),
+               {band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(), &band_.dt[k],
+                &band_.dt[k + 1]});
     }
     // The robot's measured velocity at the start, standstill at the goal.
-    problem.AddResidualBlock(
+    sink.add(
         new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}),
-        nullptr, band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]);
-    problem.AddResidualBlock(
-        new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}), nullptr,
-        band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]);
+        {band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]});
+    sink.add(new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}),
+             {band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]});
 
     // Obstacles: the nearest obstacle sample of each free pose, held fixed during LM.
     const double w_obs = c.w_obstacle * std::pow(c.w_obstacle_growth, outer);
@@ -291,8 +329,8 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
         if (!pb.map->nearest_obstacle(band_.poses[k][0], band_.poses[k][1], &o)) continue;
         const double d = std::hypot(band_.poses[k][0] - o.x(), band_.poses[k][1] - o.y());
         if (d > 2.0 * (c.min_obstacle_dist + eps) + 0.5) continue;
-        problem.AddResidualBlock(new ta::ObstacleCost({std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}),
-                                 nullptr, band_.poses[k].data());
+        sink.add(new ta::ObstacleCost({std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}),
+                 {band_.poses[k].data()});
       }
     }
     // Via points: each attracts the nearest free pose, associated in path order.
@@ -306,25 +344,34 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
           if (d < bd) bd = d, best = k;
         }
         from = best;
-        problem.AddResidualBlock(new ta::ViaPointCost({std::sqrt(c.w_via), v.x(), v.y()}), nullptr,
-                                 band_.poses[best].data());
+        sink.add(new ta::ViaPointCost({std::sqrt(c.w_via), v.x(), v.y()}), {band_.poses[best].data()});
       }
     }
-    if (hook) hook->add_terms(problem, band_, 1, goal_yaw_fixed ? n - 2 : n - 1);
+    if (hook) hook->add_terms(sink, band_, 1, goal_yaw_fixed ? n - 2 : n - 1);
 
-    ceres::Solver::Options opt;
-    opt.minimizer_type = ceres::TRUST_REGION;
-    opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    opt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    opt.max_num_iterations = c.inner_iterations;
-    opt.num_threads = 1;
-    opt.logging_type = ceres::SILENT;
-    opt.minimizer_progress_to_stdout = false;
-    ceres::Solver::Summary summary;
-    ceres::Solve(opt, &problem, &summary);
-    info.lm_iterations += static_cast<int>(summary.iterations.size());
-    info.final_cost = summary.final_cost;
-    bool finite = std::isfinite(summary.final_cost);
+    double final_cost = 0.0;
+    if (use_ceres) {
+      ceres::Solver::Options opt;
+      opt.minimizer_type = ceres::TRUST_REGION;
+      opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+      opt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+      opt.max_num_iterations = c.inner_iterations;
+      opt.num_threads = 1;
+      opt.logging_type = ceres::SILENT;
+      opt.minimizer_progress_to_stdout = false;
+      ceres::Solver::Summary summary;
+      ceres::Solve(opt, problem, &summary);
+      info.lm_iterations += static_cast<int>(summary.iterations.size());
+      final_cost = summary.final_cost;
+    } else {
+      BandLmOptions opt;
+      opt.max_iterations = c.inner_iterations;
+      const BandLmSummary summary = lm.solve(opt);
+      info.lm_iterations += summary.iterations;
+      final_cost = summary.ok ? summary.final_cost : std::numeric_limits<double>::quiet_NaN();
+    }
+    info.final_cost = final_cost;
+    bool finite = std::isfinite(final_cost);
     for (auto& p : band_.poses) {
       finite = finite && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
       p[2] = wrap_angle(p[2]);

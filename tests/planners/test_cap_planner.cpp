@@ -25,7 +25,7 @@ struct PlanRun {
 };
 
 PlanRun plan_once(const TerrainMap& map, const RobotModel& m, const CapConfig& c, Pose2 start, double gx, double gy,
-              std::optional<double> gyaw = std::nullopt) {
+                  std::optional<double> gyaw = std::nullopt) {
   CapPlanner p(m, c);
   PlanningProblem pb;
   pb.map = &map;
@@ -67,8 +67,8 @@ TEST(CapPlanner, FlatGroundStraightAndTimed) {
   for (std::size_t k = 0; k + 1 < tr.dt.size(); ++k)
     amax = std::max(amax, std::abs(v[k + 2] - v[k + 1]) * 2.0 / (tr.dt[k] + tr.dt[k + 1]));
   amax = std::max({amax, v[1] / tr.dt.front(), v[v.size() - 2] / tr.dt.back()});
-  std::printf("flat: duration %.3f ideal %.3f lateral %.4f vmax %.4f amax %.4f\n", tr.duration(), ideal, lateral,
-              vmax, amax);
+  std::printf("flat: duration %.3f ideal %.3f lateral %.4f vmax %.4f amax %.4f\n", tr.duration(), ideal, lateral, vmax,
+              amax);
   EXPECT_LE(vmax, 0.8);
   EXPECT_LE(amax, 0.5);
 }
@@ -82,36 +82,35 @@ TEST(CapPlanner, SteepPlaneCapsizingTermMakesTheDifference) {
   // points at the least bad (diagonal) headings and a few poses near the fixed start
   // heading stay outside Eq. 8's set.
   for (const double margin : {0.0, CapConfig{}.tip_margin})
-  for (const char* preset : {"contact", "paper"}) {
-    const RobotModel m = RobotModel::preset(preset, RobotSpec{});
-    CapConfig cap;
-    cap.tip_margin = margin;
-    CapConfig teb = cap;
-    teb.w_capsize = 0.0;
-    const PlanRun a = plan_once(map, m, cap, start, 0, 8);
-    const PlanRun b = plan_once(map, m, teb, start, 0, 8);
-    std::printf("[%s, tip_margin %.2f]\n", preset, margin);
-    print(a, "  cap");
-    print(b, "  w_capsize=0");
-    ASSERT_EQ(a.res.status, PlanStatus::kOk);
-    ASSERT_EQ(b.res.status, PlanStatus::kOk);
-    if (std::string(preset) == "contact") {
-      if (margin == 0.0) {
-        EXPECT_EQ(a.traversable_fraction(), 1.0);
+    for (const char* preset : {"contact", "paper"}) {
+      const RobotModel m = RobotModel::preset(preset, RobotSpec{});
+      CapConfig cap;
+      cap.tip_margin = margin;
+      CapConfig teb = cap;
+      teb.w_capsize = 0.0;
+      const PlanRun a = plan_once(map, m, cap, start, 0, 8);
+      const PlanRun b = plan_once(map, m, teb, start, 0, 8);
+      std::printf("[%s, tip_margin %.2f]\n", preset, margin);
+      print(a, "  cap");
+      print(b, "  w_capsize=0");
+      ASSERT_EQ(a.res.status, PlanStatus::kOk);
+      ASSERT_EQ(b.res.status, PlanStatus::kOk);
+      if (std::string(preset) == "contact") {
+        if (margin == 0.0) {
+          EXPECT_EQ(a.traversable_fraction(), 1.0);
+        } else {
+          EXPECT_GE(a.traversable_fraction(), 0.9);
+        }
+        EXPECT_LT(b.traversable_fraction(), 0.1);
       } else {
-        EXPECT_GE(a.traversable_fraction(), 0.9);
+        // The paper's body size believes every heading safe at 37 deg (L < w/2 < l/2).
+        EXPECT_EQ(a.traversable_fraction(), 1.0);
+        EXPECT_EQ(b.traversable_fraction(), 1.0);
       }
-      EXPECT_LT(b.traversable_fraction(), 0.1);
-    } else {
-      // The paper's body size believes every heading safe at 37 deg (L < w/2 < l/2).
-      EXPECT_EQ(a.traversable_fraction(), 1.0);
-      EXPECT_EQ(b.traversable_fraction(), 1.0);
+      EXPECT_NEAR(a.res.trajectory.poses.back().x, 0.0, 1e-9);
+      EXPECT_NEAR(a.res.trajectory.poses.back().y, 8.0, 1e-9);
     }
-    EXPECT_NEAR(a.res.trajectory.poses.back().x, 0.0, 1e-9);
-    EXPECT_NEAR(a.res.trajectory.poses.back().y, 8.0, 1e-9);
-  }
 }
-
 
 TEST(CapPlanner, DeterministicAndWarmStarted) {
   const TerrainMap map = testing::plane_map(0.2, 0.5, 0, 0, 8, 8);
@@ -217,14 +216,44 @@ TEST(CapConfig, SetValidatesAndNamesTheField) {
   EXPECT_EQ(field_of("outer_iterations", "2.5"), "cap.outer_iterations");
   EXPECT_EQ(field_of("no_such_key", "1"), "cap.no_such_key");
   EXPECT_EQ(field_of("w_obstacle", "-3"), "cap.w_obstacle");
-  EXPECT_EQ(CapConfig::keys().size(), 33u);
+  EXPECT_EQ(CapConfig::keys().size(), 34u);
+}
+
+// teb.band_lm = 1 (BandLm instead of ceres::Solve): the same terms, another LM. Flat
+// ground gives the same straight, timed band; on the 37 deg plane it needs 10 inner
+// iterations (the default 5 leave 28 % of the poses traversable; band_lm.hpp says why
+// it is not the default). The capsizing term still makes the difference.
+TEST(CapPlanner, BandLmSolverPlansTheFlatLineAndTheSteepPlane) {
+  CapConfig c;
+  c.set("band_lm", "1");
+  const TerrainMap flat = testing::plane_map(0.0, 0.0, 0, 0, 12, 4);
+  const PlanRun r = plan_once(flat, RobotModel{}, c, {1, 2, 0}, 11, 2, 0.0);
+  print(r, "band_lm flat");
+  ASSERT_EQ(r.res.status, PlanStatus::kOk);
+  double lateral = 0;
+  for (const auto& p : r.res.trajectory.poses) lateral = std::max(lateral, std::abs(p.y - 2.0));
+  EXPECT_LT(lateral, 0.05);
+  EXPECT_NEAR(r.res.trajectory.duration(), 10.0 / 0.8 + 0.8 / 0.5, 0.1 * (10.0 / 0.8 + 0.8 / 0.5));
+
+  const TerrainMap steep = testing::plane_map(37.0 * kPi / 180.0, kPi / 2, -5, -1, 10, 10);
+  c.tip_margin = 0.0;
+  c.teb.inner_iterations = 10;
+  CapConfig off = c;
+  off.w_capsize = 0.0;
+  const PlanRun a = plan_once(steep, RobotModel{}, c, {0, 0, kPi / 2 + 0.6}, 0, 8);
+  const PlanRun b = plan_once(steep, RobotModel{}, off, {0, 0, kPi / 2 + 0.6}, 0, 8);
+  print(a, "band_lm steep cap");
+  print(b, "band_lm steep w_capsize=0");
+  ASSERT_EQ(a.res.status, PlanStatus::kOk);
+  EXPECT_EQ(a.traversable_fraction(), 1.0);
+  EXPECT_LT(b.traversable_fraction(), 0.1);
+  EXPECT_THROW(c.set("band_lm", "2"), InputError);
 }
 
 TEST(CapPlanner, KeepsClearOfObstacles) {
   // A 0.4 m pillar on the straight line: the band bends around it.
-  const TerrainMap map(testing::sampled(0, 0, 10, 4, 0.1, [](double x, double y) {
-    return std::hypot(x - 5.0, y - 2.0) < 0.2 ? 3.0 : 0.0;
-  }));
+  const TerrainMap map(testing::sampled(
+      0, 0, 10, 4, 0.1, [](double x, double y) { return std::hypot(x - 5.0, y - 2.0) < 0.2 ? 3.0 : 0.0; }));
   ASSERT_GT(map.obstacle_count(), 0u);
   CapPlanner p(RobotModel{}, CapConfig{});
   PlanningProblem pb;

@@ -17,11 +17,8 @@
 #include <variant>
 #include <vector>
 
+#include "capbench/planners/band_lm.hpp"
 #include "capbench/planners/types.hpp"
-
-namespace ceres {
-class Problem;
-}
 
 namespace capbench {
 
@@ -63,6 +60,10 @@ struct TebConfig {
   double w_via = 1.0;
   // Replan from scratch (LineToGoal) when the goal moved more than this [m].
   double goal_jump = 1.0;
+  // 0: ceres::Solve (trust-region LM, SPARSE_NORMAL_CHOLESKY, its bounded line search
+  // for the dt >= 0.01 s bound). 1: BandLm, 2.3x faster per replanning cycle but a
+  // weaker optimiser for CAP at these iteration counts (see band_lm.hpp): opt-in.
+  int band_lm = 0;
 
   // InputError("<config>", prefix + "." + field, rule) for a bad value.
   void validate(const std::string& prefix) const;
@@ -89,7 +90,7 @@ class TebTermHook {
   virtual void prepare(const Band& band) = 0;
   // Add residual blocks on band.poses[k].data() (3 doubles each) and &band.dt[k].
   // Poses first..last (inclusive) have a free yaw; the others are held constant.
-  virtual void add_terms(ceres::Problem& problem, Band& band, std::size_t first, std::size_t last) = 0;
+  virtual void add_terms(TermSink& sink, Band& band, std::size_t first, std::size_t last) = 0;
 };
 
 struct TebSolveInfo {

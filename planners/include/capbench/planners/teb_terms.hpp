@@ -79,9 +79,13 @@ struct VelocityTerm {
   bool operator()(const T* a, const T* b, const T* dt, T* r) const {
     T v, w;
     segment_velocity(a, b, dt, &v, &w);
+    residuals(v, w, r);
+    return true;
+  }
+  template <typename T>
+  void residuals(const T& v, const T& w, T* r) const {
     r[0] = T(sw_v) * (v >= T(0) ? hinge_abs(v, v_max, eps) : hinge_abs(v, v_back, eps));
     r[1] = T(sw_w) * hinge_abs(w, w_max, eps);
-    return true;
   }
 };
 
@@ -93,10 +97,13 @@ struct AccelerationTerm {
     T v1, w1, v2, w2;
     segment_velocity(a, b, dt1, &v1, &w1);
     segment_velocity(b, c, dt2, &v2, &w2);
-    const T tsum = dt1[0] + dt2[0];
+    residuals(v1, w1, v2, w2, dt1[0] + dt2[0], r);
+    return true;
+  }
+  template <typename T>
+  void residuals(const T& v1, const T& w1, const T& v2, const T& w2, const T& tsum, T* r) const {
     r[0] = T(sw_a) * hinge_abs(T(2) * (v2 - v1) / tsum, a_max, eps);
     r[1] = T(sw_al) * hinge_abs(T(2) * (w2 - w1) / tsum, al_max, eps);
-    return true;
   }
 };
 
@@ -110,11 +117,15 @@ struct BoundaryAccelerationTerm {
   bool operator()(const T* a, const T* b, const T* dt, T* r) const {
     T v, w;
     segment_velocity(a, b, dt, &v, &w);
+    residuals(v, w, dt[0], r);
+    return true;
+  }
+  template <typename T>
+  void residuals(const T& v, const T& w, const T& dt, T* r) const {
     const T dv = from_fixed ? v - T(v_fixed) : T(v_fixed) - v;
     const T dw = from_fixed ? w - T(w_fixed) : T(w_fixed) - w;
-    r[0] = T(sw_a) * hinge_abs(dv / dt[0], a_max, eps);
-    r[1] = T(sw_al) * hinge_abs(dw / dt[0], al_max, eps);
-    return true;
+    r[0] = T(sw_a) * hinge_abs(dv / dt, a_max, eps);
+    r[1] = T(sw_al) * hinge_abs(dw / dt, al_max, eps);
   }
 };
 
@@ -155,9 +166,10 @@ struct CapsizeTerm {
 };
 
 // ---- The same terms with hand-written Jacobians, for the solver's hot path. Each
-// cost function evaluates its residuals through the templated functor above at
-// T = double (so the cost is the functor's; AutoDiff's Jet evaluation differs only by
-// rounding) and its Jacobian in closed form, taking every hinge's branch on the same
+// cost function evaluates its residuals with the functor's arithmetic at T = double
+// (through the functor, or its residuals() step on the velocities computed once with
+// their derivatives, and the trigonometry shared; AutoDiff's Jet evaluation differs
+// only by rounding) and its Jacobian in closed form, taking every hinge's branch on the same
 // comparisons as the functor (as automatic differentiation does).
 // tests/planners/test_teb_terms.cpp checks each one against the automatic derivative
 // and against central differences.
@@ -175,10 +187,12 @@ struct SegmentVelocity {
   double dv_a[2], dv_b[2], dv_dt;  // dv/d(a.x, a.y), dv/d(b.x, b.y), dv/d dt (dv/d yaw = 0)
   double dw_ayaw, dw_byaw, dw_dt;  // domega/d a.yaw, d b.yaw, d dt
   SegmentVelocity(const double* a, const double* b, const double* dt) {
-    segment_velocity(a, b, dt, &v, &w);
+    // segment_velocity's arithmetic, once, with the derivatives.
     const double dx = b[0] - a[0], dy = b[1] - a[1];
     const double dist = std::sqrt(dx * dx + dy * dy + 1e-12);
     const double proj = dx * std::cos(a[2]) + dy * std::sin(a[2]);
+    v = (proj >= 0.0 ? dist : -dist) / dt[0];
+    w = wrap(b[2] - a[2]) / dt[0];  // atan2(sin, cos), as the functor: plans stay bit-identical
     const double k = (proj >= 0.0 ? 1.0 : -1.0) / (dist * dt[0]);
     dv_b[0] = k * dx, dv_b[1] = k * dy;
     dv_a[0] = -dv_b[0], dv_a[1] = -dv_b[1];
@@ -207,10 +221,12 @@ class KinematicsCost final : public ceres::SizedCostFunction<2, 3, 3> {
   explicit KinematicsCost(const KinematicsTerm& f) : f_(f) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
     const double *a = p[0], *b = p[1];
-    f_(a, b, r);
-    if (!J) return true;
     const double dx = b[0] - a[0], dy = b[1] - a[1];
     const double ca = std::cos(a[2]), sa = std::sin(a[2]), cb = std::cos(b[2]), sb = std::sin(b[2]);
+    // KinematicsTerm's arithmetic on the same values.
+    r[0] = f_.sw_nh * ((ca + cb) * dy - (sa + sb) * dx);
+    r[1] = f_.sw_fwd * hinge_below(dx * ca + dy * sa, 0.0, 0.0);
+    if (!J) return true;
     const double nh = f_.sw_nh;
     // Forward drive: active where the hinge max(0, -proj) is.
     const bool back = 0.0 - (dx * ca + dy * sa) > 0.0;
@@ -236,9 +252,9 @@ class VelocityCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
  public:
   explicit VelocityCost(const VelocityTerm& f) : f_(f) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    f_(p[0], p[1], p[2], r);
-    if (!J) return true;
     const SegmentVelocity s(p[0], p[1], p[2]);
+    f_.residuals(s.v, s.w, r);
+    if (!J) return true;
     const double gv = f_.sw_v * hinge_abs_slope(s.v, s.v >= 0.0 ? f_.v_max : f_.v_back, f_.eps);
     const double gw = f_.sw_w * hinge_abs_slope(s.w, f_.w_max, f_.eps);
     if (J[0]) {
@@ -263,10 +279,10 @@ class AccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 3, 1, 1>
  public:
   explicit AccelerationCost(const AccelerationTerm& f) : f_(f) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    f_(p[0], p[1], p[2], p[3], p[4], r);
-    if (!J) return true;
     const SegmentVelocity s1(p[0], p[1], p[3]), s2(p[1], p[2], p[4]);
     const double tsum = p[3][0] + p[4][0];
+    f_.residuals(s1.v, s1.w, s2.v, s2.w, tsum, r);
+    if (!J) return true;
     const double qa = 2.0 * (s2.v - s1.v) / tsum, qw = 2.0 * (s2.w - s1.w) / tsum;
     // r = sw * hinge(q), q = 2 (x2 - x1) / tsum: dr = g (2 / tsum) (dx2 - dx1) - g q / tsum dtsum.
     const double ga = f_.sw_a * hinge_abs_slope(qa, f_.a_max, f_.eps);
@@ -300,9 +316,9 @@ class BoundaryAccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 
  public:
   explicit BoundaryAccelerationCost(const BoundaryAccelerationTerm& f) : f_(f) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    f_(p[0], p[1], p[2], r);
-    if (!J) return true;
     const SegmentVelocity s(p[0], p[1], p[2]);
+    f_.residuals(s.v, s.w, p[2][0], r);
+    if (!J) return true;
     const double dt = p[2][0], sg = f_.from_fixed ? 1.0 : -1.0;
     const double dv = f_.from_fixed ? s.v - f_.v_fixed : f_.v_fixed - s.v;
     const double dw = f_.from_fixed ? s.w - f_.w_fixed : f_.w_fixed - s.w;

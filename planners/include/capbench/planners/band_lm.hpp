@@ -1,0 +1,131 @@
+#pragma once
+// Levenberg-Marquardt for the timed elastic band's sparse least-squares problem, with
+// the damping schedule of g2o's OptimizationAlgorithmLevenberg (the solver TEB itself
+// runs on): min 1/2 sum_i |r_i(x)|^2, step (J^T J + lambda I) delta = -J^T r solved by
+// a banded Cholesky factorisation (the band's J^T J is banded when its blocks are
+// registered in band order: half bandwidth 10 for pose, dt, pose, ...), lambda_0 = tau * max diag(J^T J), and within
+// one iteration up to `max_trials` damped steps until one lowers the cost (Nielsen's update: lambda *= max(1/3, 1 - (2
+// rho - 1)^3) on success, lambda *= nu, nu *= 2 on failure). Lower bounds (the band's time gaps) are kept by projecting
+// each step; the gain ratio rho uses the model decrease of the projected step.
+//
+// Terms are ceres::CostFunction objects (the same analytic, AutoDiff and NumericDiff
+// terms Ceres gets); parameters are evaluated in place, where the caller keeps them.
+//
+// Opt-in (teb.band_lm = 1), not the default. Why it exists: Ceres' trust-region LM on
+// the band needs its bounded line search on nearly every step (1.9 backtracks per step
+// measured, each with a full Jacobian: 20 Jacobian evaluations per 5-iteration solve),
+// which with the per-Solve preprocessing made the CAP replanning cycle 7.6 ms; BandLm
+// takes one Jacobian per accepted step and ran the same cycle in 3.3 ms. Why it is not
+// the default: at the same 4 x 5 iterations it converges less far on CAP's nonconvex
+// capsizing term (measured on Table I's 15 CAP episodes: 3 successes against Ceres' 11;
+// the 37 deg plane test needs 10 iterations to reach traversable_fraction 1), and more
+// iterations did not restore the closed-loop results (10: CAP with a global path
+// tipped 10/10). The baselines' results were close to Ceres' (TEB 6/15 either way).
+#include <Eigen/Core>
+#include <initializer_list>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+namespace ceres {
+class CostFunction;
+}
+
+namespace capbench {
+
+// Where TebCore and its hooks put their residual blocks, whichever solver runs.
+class TermSink {
+ public:
+  virtual ~TermSink() = default;
+  // Takes ownership of `cost`; `blocks` are registered parameter blocks, in the order
+  // of cost->parameter_block_sizes().
+  virtual void add(ceres::CostFunction* cost, std::initializer_list<double*> blocks) = 0;
+};
+
+struct BandLmOptions {
+  int max_iterations = 5;             // accepted steps
+  int max_trials = 10;                // damped steps tried per iteration (g2o: 10)
+  double tau = 1e-5;                  // lambda_0 = tau * max diag(J^T J) (g2o's default)
+  double function_tolerance = 1e-6;   // stop when a step lowers the cost by less than this fraction
+  double gradient_tolerance = 1e-10;  // stop when max |J^T r| (free variables) is below this
+};
+
+struct BandLmSummary {
+  int iterations = 0;   // accepted steps
+  int evaluations = 0;  // cost evaluations, with or without Jacobians
+  double initial_cost = 0.0, final_cost = 0.0;
+  // False when the cost or a Jacobian at an accepted point was not finite (or a cost
+  // function failed there): the parameters are then not to be trusted.
+  bool ok = true;
+};
+
+class BandLm final : public TermSink {
+ public:
+  BandLm();
+  ~BandLm() override;
+  BandLm(const BandLm&) = delete;
+  BandLm& operator=(const BandLm&) = delete;
+
+  // Parameter blocks, each `size` doubles at `p`; register them in an order that keeps
+  // J^T J banded (the band: pose k, then dt k).
+  void add_block(double* p, int size);
+  // Holds element `element` of block p constant (element -1: the whole block).
+  void set_constant(double* p, int element = -1);
+  void set_lower_bound(double* p, int element, double lower);
+  void add(ceres::CostFunction* cost, std::initializer_list<double*> blocks) override;
+
+  BandLmSummary solve(const BandLmOptions& options);
+
+  std::size_t num_residual_blocks() const { return residuals_.size(); }
+  int num_free_variables() const { return static_cast<int>(var_ptr_.size()); }
+
+ private:
+  static constexpr int kMaxBlockSize = 4;
+  struct Block {
+    double* p;
+    int size;
+    bool fixed[kMaxBlockSize];
+    double lower[kMaxBlockSize];
+    int var[kMaxBlockSize];  // variable index per element, -1 constant
+  };
+  struct Residual {
+    std::unique_ptr<ceres::CostFunction> cost;
+    std::vector<int> blocks;  // indices into blocks_
+    std::vector<int> locals;  // (block slot, element) of each free variable, flattened
+    std::vector<int> vars;    // free variable indices, same order
+    std::vector<int> slots;   // H value slots of the lower-triangle pairs (a >= b in vars order)
+    int num_residuals = 0;
+  };
+
+  void index_variables();
+  void build_pattern();
+  // Cost at the parameters in place; with `jacobians`, also H = J^T J (lower) and g = J^T r.
+  bool evaluate(bool jacobians, double* cost);
+  void read_x(Eigen::VectorXd* x) const;
+  void write_x(const Eigen::VectorXd& x);
+  double model_decrease(const Eigen::VectorXd& step) const;  // -(g.s + s.H.s / 2)
+  std::size_t slot(int row, int col) const {                 // row >= col
+    return static_cast<std::size_t>(row) * static_cast<std::size_t>(bw_ + 1) +
+           static_cast<std::size_t>(col - row + bw_);
+  }
+
+ public:
+  // The banded Cholesky factorisation A = L L^T in place (band storage as h_) and the
+  // solve of A x = b with it; false when A is not positive definite. Exposed for tests.
+  static bool band_cholesky(int n, int bw, std::vector<double>* a);
+  static void band_solve(int n, int bw, const std::vector<double>& l, Eigen::VectorXd* b);
+
+ private:
+  std::vector<Block> blocks_;
+  std::unordered_map<const double*, int> block_of_;
+  std::vector<Residual> residuals_;
+  std::vector<double> lower_;     // per free variable (-inf: none)
+  std::vector<double*> var_ptr_;  // where each free variable lives
+  Eigen::VectorXd x_, g_;
+  // J^T J as a symmetric band: row i holds columns i - bw .. i at h_[i * (bw + 1) + j - i + bw].
+  int bw_ = 0;
+  std::vector<double> h_, chol_;
+  std::vector<double> rbuf_, jbuf_;  // per-residual scratch
+};
+
+}  // namespace capbench

@@ -1,0 +1,300 @@
+#include "capbench/planners/band_lm.hpp"
+
+#include <ceres/cost_function.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace capbench {
+
+namespace {
+constexpr int kMaxBlocksPerResidual = 8;
+}
+
+BandLm::BandLm() = default;
+BandLm::~BandLm() = default;
+
+void BandLm::add_block(double* p, int size) {
+  if (size < 1 || size > kMaxBlockSize) throw std::invalid_argument("BandLm: block size must be 1..4");
+  if (block_of_.count(p)) throw std::invalid_argument("BandLm: block registered twice");
+  Block b{p, size, {}, {}, {}};
+  for (int e = 0; e < kMaxBlockSize; ++e) {
+    b.fixed[e] = false;
+    b.lower[e] = -std::numeric_limits<double>::infinity();
+    b.var[e] = -1;
+  }
+  block_of_.emplace(p, static_cast<int>(blocks_.size()));
+  blocks_.push_back(b);
+}
+
+void BandLm::set_constant(double* p, int element) {
+  const auto it = block_of_.find(p);
+  if (it == block_of_.end()) throw std::invalid_argument("BandLm: unknown block");
+  Block& b = blocks_[static_cast<std::size_t>(it->second)];
+  for (int e = 0; e < b.size; ++e)
+    if (element < 0 || e == element) b.fixed[e] = true;
+}
+
+void BandLm::set_lower_bound(double* p, int element, double lower) {
+  const auto it = block_of_.find(p);
+  if (it == block_of_.end() || element < 0 || element >= blocks_[static_cast<std::size_t>(it->second)].size)
+    throw std::invalid_argument("BandLm: unknown block or element");
+  blocks_[static_cast<std::size_t>(it->second)].lower[element] = lower;
+}
+
+void BandLm::add(ceres::CostFunction* cost, std::initializer_list<double*> blocks) {
+  Residual r;
+  r.cost.reset(cost);
+  const auto& sizes = cost->parameter_block_sizes();
+  if (sizes.size() != blocks.size() || blocks.size() > static_cast<std::size_t>(kMaxBlocksPerResidual))
+    throw std::invalid_argument("BandLm: parameter blocks do not match the cost function");
+  std::size_t i = 0;
+  for (double* p : blocks) {
+    const auto it = block_of_.find(p);
+    if (it == block_of_.end() || blocks_[static_cast<std::size_t>(it->second)].size != sizes[i])
+      throw std::invalid_argument("BandLm: unknown parameter block or wrong size");
+    if (std::find(r.blocks.begin(), r.blocks.end(), it->second) != r.blocks.end())
+      throw std::invalid_argument("BandLm: a parameter block appears twice in one residual");
+    r.blocks.push_back(it->second);
+    ++i;
+  }
+  r.num_residuals = cost->num_residuals();
+  residuals_.push_back(std::move(r));
+}
+
+void BandLm::index_variables() {
+  var_ptr_.clear();
+  lower_.clear();
+  for (Block& b : blocks_) {
+    for (int e = 0; e < b.size; ++e) {
+      b.var[e] = b.fixed[e] ? -1 : static_cast<int>(var_ptr_.size());
+      if (b.fixed[e]) continue;
+      var_ptr_.push_back(b.p + e);
+      lower_.push_back(b.lower[e]);
+    }
+  }
+}
+
+void BandLm::build_pattern() {
+  const int n = num_free_variables();
+  std::size_t max_r = 1, max_j = 1;
+  bw_ = 0;
+  for (Residual& r : residuals_) {
+    r.locals.clear();
+    r.vars.clear();
+    std::size_t jsize = 0;
+    for (std::size_t s = 0; s < r.blocks.size(); ++s) {
+      const Block& b = blocks_[static_cast<std::size_t>(r.blocks[s])];
+      jsize += static_cast<std::size_t>(b.size * r.num_residuals);
+      for (int e = 0; e < b.size; ++e) {
+        if (b.var[e] < 0) continue;
+        r.locals.push_back(static_cast<int>(s) * kMaxBlockSize + e);
+        r.vars.push_back(b.var[e]);
+      }
+    }
+    max_r = std::max(max_r, static_cast<std::size_t>(r.num_residuals));
+    max_j = std::max(max_j, jsize);
+    if (!r.vars.empty()) {
+      const auto [lo, hi] = std::minmax_element(r.vars.begin(), r.vars.end());
+      bw_ = std::max(bw_, *hi - *lo);
+    }
+  }
+  for (Residual& r : residuals_) {
+    r.slots.clear();
+    for (std::size_t a = 0; a < r.vars.size(); ++a)
+      for (std::size_t c = 0; c <= a; ++c)
+        r.slots.push_back(static_cast<int>(slot(std::max(r.vars[a], r.vars[c]), std::min(r.vars[a], r.vars[c]))));
+  }
+  h_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(bw_ + 1), 0.0);
+  rbuf_.assign(max_r, 0.0);
+  jbuf_.assign(max_j, 0.0);
+  g_.setZero(n);
+}
+
+bool BandLm::band_cholesky(int n, int bw, std::vector<double>* a) {
+  double* A = a->data();
+  const int w = bw + 1;
+  for (int i = 0; i < n; ++i) {
+    const int k0 = std::max(0, i - bw);
+    double* Li = A + static_cast<std::ptrdiff_t>(i) * w - i + bw;  // Li[j] = L(i, j)
+    for (int j = k0; j <= i; ++j) {
+      const double* Lj = A + static_cast<std::ptrdiff_t>(j) * w - j + bw;
+      double s = Li[j];
+      for (int k = k0; k < j; ++k) s -= Li[k] * Lj[k];
+      if (j < i) {
+        Li[j] = s / Lj[j];
+      } else {
+        if (!(s > 0.0) || !std::isfinite(s)) return false;
+        Li[i] = std::sqrt(s);
+      }
+    }
+  }
+  return true;
+}
+
+void BandLm::band_solve(int n, int bw, const std::vector<double>& l, Eigen::VectorXd* b) {
+  const double* L = l.data();
+  const int w = bw + 1;
+  Eigen::VectorXd& x = *b;
+  for (int i = 0; i < n; ++i) {  // L y = b
+    const double* Li = L + static_cast<std::ptrdiff_t>(i) * w - i + bw;
+    double s = x[i];
+    for (int k = std::max(0, i - bw); k < i; ++k) s -= Li[k] * x[k];
+    x[i] = s / Li[i];
+  }
+  for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+    const double* Li = L + static_cast<std::ptrdiff_t>(i) * w - i + bw;
+    x[i] /= Li[i];
+    for (int k = std::max(0, i - bw); k < i; ++k) x[k] -= Li[k] * x[i];
+  }
+}
+
+bool BandLm::evaluate(bool jacobians, double* cost) {
+  double total = 0.0;
+  if (jacobians) {
+    std::fill(h_.begin(), h_.end(), 0.0);
+    g_.setZero();
+  }
+  const double* params[kMaxBlocksPerResidual];
+  double* jac[kMaxBlocksPerResidual];
+  int jstride[kMaxBlocksPerResidual];
+  double local[64 * 4];  // J restricted to the free variables, column-major (m <= 4 rows)
+  for (Residual& r : residuals_) {
+    const int m = r.num_residuals;
+    double* jp = jbuf_.data();
+    for (std::size_t s = 0; s < r.blocks.size(); ++s) {
+      const Block& b = blocks_[static_cast<std::size_t>(r.blocks[s])];
+      params[s] = b.p;
+      bool any_free = false;
+      for (int e = 0; e < b.size; ++e) any_free = any_free || b.var[e] >= 0;
+      jac[s] = (jacobians && any_free) ? jp : nullptr;
+      jstride[s] = b.size;
+      jp += b.size * m;
+    }
+    if (!r.cost->Evaluate(params, rbuf_.data(), jacobians ? jac : nullptr)) return false;
+    for (int i = 0; i < m; ++i) {
+      if (!std::isfinite(rbuf_[static_cast<std::size_t>(i)])) return false;
+      total += 0.5 * rbuf_[static_cast<std::size_t>(i)] * rbuf_[static_cast<std::size_t>(i)];
+    }
+    if (!jacobians) continue;
+    const std::size_t q = r.vars.size();
+    if (q * static_cast<std::size_t>(m) > sizeof(local) / sizeof(local[0]))
+      throw std::logic_error("BandLm: residual block too large");
+    for (std::size_t a = 0; a < q; ++a) {
+      const int s = r.locals[a] / kMaxBlockSize, e = r.locals[a] % kMaxBlockSize;
+      double gsum = 0.0;
+      for (int i = 0; i < m; ++i) {
+        const double v = jac[s][i * jstride[s] + e];
+        if (!std::isfinite(v)) return false;
+        local[a * static_cast<std::size_t>(m) + static_cast<std::size_t>(i)] = v;
+        gsum += v * rbuf_[static_cast<std::size_t>(i)];
+      }
+      g_[r.vars[a]] += gsum;
+    }
+    double* hv = h_.data();
+    std::size_t k = 0;
+    for (std::size_t a = 0; a < q; ++a) {
+      const double* ja = local + a * static_cast<std::size_t>(m);
+      for (std::size_t c = 0; c <= a; ++c, ++k) {
+        const double* jc = local + c * static_cast<std::size_t>(m);
+        double acc = 0.0;
+        for (int i = 0; i < m; ++i) acc += ja[i] * jc[i];
+        hv[r.slots[k]] += acc;
+      }
+    }
+  }
+  *cost = total;
+  return std::isfinite(total);
+}
+
+void BandLm::read_x(Eigen::VectorXd* x) const {
+  x->resize(static_cast<Eigen::Index>(var_ptr_.size()));
+  for (std::size_t i = 0; i < var_ptr_.size(); ++i) (*x)[static_cast<Eigen::Index>(i)] = *var_ptr_[i];
+}
+
+void BandLm::write_x(const Eigen::VectorXd& x) {
+  for (std::size_t i = 0; i < var_ptr_.size(); ++i) *var_ptr_[i] = x[static_cast<Eigen::Index>(i)];
+}
+
+double BandLm::model_decrease(const Eigen::VectorXd& s) const {
+  // s.H.s over the band: diagonal once, off-diagonal entries twice.
+  const int n = static_cast<int>(s.size());
+  double shs = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double off = 0.0;
+    for (int j = std::max(0, i - bw_); j < i; ++j) off += h_[slot(i, j)] * s[j];
+    shs += s[i] * (2.0 * off + h_[slot(i, i)] * s[i]);
+  }
+  return -(g_.dot(s) + 0.5 * shs);
+}
+
+BandLmSummary BandLm::solve(const BandLmOptions& o) {
+  BandLmSummary sum;
+  index_variables();
+  build_pattern();
+  const int n = num_free_variables();
+  double cost = 0.0;
+  ++sum.evaluations;
+  if (!evaluate(true, &cost)) {
+    sum.ok = false;
+    return sum;
+  }
+  sum.initial_cost = sum.final_cost = cost;
+  if (n == 0) return sum;
+  read_x(&x_);
+  double max_diag = 0.0;
+  for (int v = 0; v < n; ++v) max_diag = std::max(max_diag, h_[slot(v, v)]);
+  double lambda = o.tau * (max_diag > 0.0 ? max_diag : 1.0), nu = 2.0;
+  Eigen::VectorXd x_new(n), step(n);
+  for (int it = 0; it < o.max_iterations; ++it) {
+    if (g_.lpNorm<Eigen::Infinity>() <= o.gradient_tolerance) break;
+    bool accepted = false;
+    double new_cost = cost;
+    for (int trial = 0; trial < o.max_trials && !accepted; ++trial) {
+      chol_ = h_;
+      for (int v = 0; v < n; ++v) chol_[slot(v, v)] += lambda;
+      bool good = band_cholesky(n, bw_, &chol_);
+      if (good) {
+        step = -g_;
+        band_solve(n, bw_, chol_, &step);
+        good = step.allFinite();
+      }
+      if (good) {
+        for (int v = 0; v < n; ++v) x_new[v] = std::max(x_[v] + step[v], lower_[static_cast<std::size_t>(v)]);
+        step = x_new - x_;
+        const double pred = model_decrease(step);
+        write_x(x_new);
+        ++sum.evaluations;
+        good = pred > 0.0 && evaluate(false, &new_cost);
+        const double rho = good ? (cost - new_cost) / pred : -1.0;
+        if (good && rho > 0.0) {
+          accepted = true;
+          lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+          nu = 2.0;
+          break;
+        }
+        write_x(x_);
+      }
+      lambda *= nu;
+      nu *= 2.0;
+    }
+    if (!accepted) break;
+    ++sum.iterations;
+    const double decrease = cost - new_cost;
+    x_ = x_new;
+    cost = new_cost;
+    sum.final_cost = cost;
+    if (decrease <= o.function_tolerance * (cost + decrease)) break;
+    if (it + 1 == o.max_iterations) break;  // no Jacobian needed after the last step
+    ++sum.evaluations;
+    if (!evaluate(true, &cost)) {
+      sum.ok = false;
+      return sum;
+    }
+  }
+  return sum;
+}
+
+}  // namespace capbench

@@ -1,0 +1,124 @@
+// BandLm: the banded Cholesky against Eigen's dense factorisation, and the solver on
+// small least-squares problems with known minima, bounds and constant elements.
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+
+#include "capbench/planners/band_lm.hpp"
+#include "capbench/worlds/rng.hpp"
+
+namespace capbench {
+namespace {
+
+TEST(BandLm, BandCholeskySolvesLikeEigenDense) {
+  Rng rng(7);
+  for (const auto& [n, bw] : std::vector<std::pair<int, int>>{{1, 0}, {5, 1}, {40, 10}, {33, 4}, {12, 11}}) {
+    // A = B B^T + I with B banded (lower, bandwidth bw / 2): symmetric positive definite, banded.
+    Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = std::max(0, i - bw / 2); j <= i; ++j) b(i, j) = rng.uniform(-1.0, 1.0);
+    Eigen::MatrixXd a = b * b.transpose() + Eigen::MatrixXd::Identity(n, n);
+    int real_bw = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < i; ++j)
+        if (a(i, j) != 0.0) real_bw = std::max(real_bw, i - j);
+    const int w = bw + 1;
+    std::vector<double> band(static_cast<std::size_t>(n * w), 0.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = std::max(0, i - bw); j <= i; ++j) band[static_cast<std::size_t>(i * w + j - i + bw)] = a(i, j);
+    ASSERT_LE(real_bw, bw);
+    ASSERT_TRUE(BandLm::band_cholesky(n, bw, &band));
+    Eigen::VectorXd rhs(n);
+    for (int i = 0; i < n; ++i) rhs[i] = rng.uniform(-2.0, 2.0);
+    Eigen::VectorXd x = rhs;
+    BandLm::band_solve(n, bw, band, &x);
+    const Eigen::VectorXd ref = a.llt().solve(rhs);
+    EXPECT_LT((x - ref).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + ref.lpNorm<Eigen::Infinity>())) << n << " " << bw;
+  }
+  // Not positive definite: refused.
+  std::vector<double> band = {1.0, 0.0, 2.0, 1.0};  // [[1, 2], [2, 1]], bandwidth 1
+  EXPECT_FALSE(BandLm::band_cholesky(2, 1, &band));
+}
+
+// Rosenbrock as least squares: r = (10 (y - x^2), 1 - x), minimum 0 at (1, 1).
+struct Rosenbrock {
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = T(10.0) * (p[1] - p[0] * p[0]);
+    r[1] = T(1.0) - p[0];
+    return true;
+  }
+};
+
+TEST(BandLm, SolvesRosenbrockFromTheClassicStart) {
+  std::array<double, 2> p = {-1.2, 1.0};
+  BandLm lm;
+  lm.add_block(p.data(), 2);
+  lm.add(new ceres::AutoDiffCostFunction<Rosenbrock, 2, 2>(new Rosenbrock), {p.data()});
+  BandLmOptions o;
+  o.max_iterations = 100;
+  o.function_tolerance = 0.0;
+  const BandLmSummary s = lm.solve(o);
+  EXPECT_TRUE(s.ok);
+  EXPECT_NEAR(p[0], 1.0, 1e-6);
+  EXPECT_NEAR(p[1], 1.0, 1e-6);
+  EXPECT_LT(s.final_cost, 1e-12);
+  EXPECT_NEAR(s.initial_cost, 0.5 * (4.4 * 4.4 + 2.2 * 2.2), 1e-9);
+}
+
+// r = x - target per element: the bound and the constant element must hold.
+struct Pull {
+  double tx, ty;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = p[0] - T(tx);
+    r[1] = p[1] - T(ty);
+    return true;
+  }
+};
+
+TEST(BandLm, KeepsLowerBoundsAndConstantElements) {
+  std::array<double, 2> p = {3.0, 5.0};
+  BandLm lm;
+  lm.add_block(p.data(), 2);
+  lm.set_lower_bound(p.data(), 0, 1.0);
+  lm.set_constant(p.data(), 1);
+  lm.add(new ceres::AutoDiffCostFunction<Pull, 2, 2>(new Pull{-4.0, 0.0}), {p.data()});
+  BandLmOptions o;
+  o.max_iterations = 50;
+  const BandLmSummary s = lm.solve(o);
+  EXPECT_TRUE(s.ok);
+  EXPECT_EQ(lm.num_free_variables(), 1);
+  EXPECT_NEAR(p[0], 1.0, 1e-9);  // pulled to -4, held at the bound
+  EXPECT_EQ(p[1], 5.0);
+  EXPECT_GE(p[0], 1.0);
+}
+
+struct NanTerm {
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = p[0] * T(std::numeric_limits<double>::quiet_NaN());
+    return true;
+  }
+};
+
+TEST(BandLm, NonFiniteCostIsReportedNotPropagated) {
+  double x = 1.0;
+  BandLm lm;
+  lm.add_block(&x, 1);
+  lm.add(new ceres::AutoDiffCostFunction<NanTerm, 1, 1>(new NanTerm), {&x});
+  const BandLmSummary s = lm.solve({});
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(x, 1.0);
+  double y = 0.0;
+  BandLm bad;
+  bad.add_block(&y, 1);
+  EXPECT_THROW(bad.add(new ceres::AutoDiffCostFunction<Pull, 2, 2>(new Pull{0, 0}), {&y}), std::invalid_argument);
+  EXPECT_THROW(bad.add_block(&y, 1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace capbench
