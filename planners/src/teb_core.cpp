@@ -261,8 +261,8 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
     const std::size_t n = band_.size();
     if (hook) hook->prepare(band_);
 
-    // Parameter blocks, interleaved pose k, dt k (J^T J stays banded); the start pose
-    // is fixed, the goal pose fixed or (free goal heading) only its yaw free.
+    // Parameter blocks (for BandLm interleaved pose k, dt k: J^T J stays banded); the
+    // start pose is fixed, the goal pose fixed or (free goal heading) only its yaw free.
     BandLm lm;
     std::optional<ceres::Problem> ceres_problem;
     std::optional<CeresSink> ceres_sink;
@@ -270,14 +270,16 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
     if (use_ceres) ceres_sink.emplace(ceres_problem.emplace());
     ceres::Problem* problem = use_ceres ? &*ceres_problem : nullptr;
     TermSink& sink = use_ceres ? static_cast<TermSink&>(*ceres_sink) : lm;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (use_ceres) {
-        problem->AddParameterBlock(band_.poses[k].data(), 3);
-        if (k + 1 < n) {
-          problem->AddParameterBlock(&band_.dt[k], 1);
-          problem->SetParameterLowerBound(&band_.dt[k], 0, kMinDt);
-        }
-      } else {
+    if (use_ceres) {
+      // All poses, then all gaps: Ceres orders its columns by insertion, and this order
+      // is the one results/ was produced with (another order changes the rounding).
+      for (std::size_t k = 0; k < n; ++k) problem->AddParameterBlock(band_.poses[k].data(), 3);
+      for (std::size_t k = 0; k + 1 < n; ++k) {
+        problem->AddParameterBlock(&band_.dt[k], 1);
+        problem->SetParameterLowerBound(&band_.dt[k], 0, kMinDt);
+      }
+    } else {
+      for (std::size_t k = 0; k < n; ++k) {
         lm.add_block(band_.poses[k].data(), 3);
         if (k + 1 < n) {
           lm.add_block(&band_.dt[k], 1);

@@ -61,23 +61,32 @@ TerrainMap::TerrainMap(Heightfield hf, TerrainMapOptions options) : hf_(std::mov
   nearest_.assign(obstacle_.size(), -1);
   const double tan_lim = std::tan(opt_.obstacle_slope_deg * M_PI / 180.0);
   const int r = std::max(1, static_cast<int>(std::ceil(opt_.obstacle_radius_m / res)));
+  // The disc of neighbours once, each with its threshold: a step counts where it
+  // exceeds both obstacle_step_m and the slope limit over that distance.
+  struct Offset {
+    int di, dj;
+    double threshold;
+  };
+  std::vector<Offset> disc;
+  for (int dj = -r; dj <= r; ++dj) {
+    for (int di = -r; di <= r; ++di) {
+      if (di == 0 && dj == 0) continue;
+      const double dist2 = double(di * di + dj * dj);
+      if (dist2 > double(r) * r) continue;
+      disc.push_back({di, dj, std::max(opt_.obstacle_step_m, tan_lim * std::sqrt(dist2) * res)});
+    }
+  }
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const double h = hf_.at(i, j);
+      const bool interior = i >= r && j >= r && i + r < nx && j + r < ny;
       bool obs = false;
-      for (int dj = -r; dj <= r && !obs; ++dj) {
-        const int jj = j + dj;
-        if (jj < 0 || jj >= ny) continue;
-        for (int di = -r; di <= r; ++di) {
-          const int ii = i + di;
-          if (ii < 0 || ii >= nx || (di == 0 && dj == 0)) continue;
-          const double dist2 = double(di * di + dj * dj);
-          if (dist2 > double(r) * r) continue;
-          const double step = h - hf_.at(ii, jj);
-          if (step > opt_.obstacle_step_m && step > tan_lim * std::sqrt(dist2) * res) {
-            obs = true;
-            break;
-          }
+      for (const Offset& o : disc) {
+        const int ii = i + o.di, jj = j + o.dj;
+        if (!interior && (ii < 0 || ii >= nx || jj < 0 || jj >= ny)) continue;
+        if (h - hf_.at(ii, jj) > o.threshold) {
+          obs = true;
+          break;
         }
       }
       if (obs) {
