@@ -254,6 +254,7 @@ GeneratedTerrain make_hilliness(const YamlReader& r, double sx, double sy, doubl
     return z;
   };
   GeneratedTerrain out;
+  r.finish();  // an unknown key is reported before the (possibly huge) sampling
   out.ground = sample_fn(f, sx, sy, res, r.file());
   return out;
 }
@@ -320,6 +321,7 @@ GeneratedTerrain make_forest(const YamlReader& r, double sx, double sy, double r
     return z;
   };
   GeneratedTerrain out;
+  r.finish();  // before sampling, as above
   out.ground = sample_fn(f, sx, sy, res, r.file());
 
   auto free_of = [&](double x, double y, double spacing) {
@@ -398,6 +400,7 @@ GeneratedTerrain generate_terrain(const YamlReader& r) {
   }
   if (surface) {
     out.surface = surface;
+    r.finish();  // every key is read: report an unknown one before sampling
     out.ground = sample_surface(*surface, size[0], size[1], res);
   }
   return out;
