@@ -151,11 +151,12 @@ void BandLm::band_solve(int n, int bw, const std::vector<double>& l, Eigen::Vect
   }
 }
 
-bool BandLm::evaluate(bool jacobians, double* cost) {
+bool BandLm::evaluate(bool jacobians, double* cost, Eigen::VectorXd* grad) {
   double total = 0.0;
+  Eigen::VectorXd& g = grad ? *grad : g_;
   if (jacobians) {
-    std::fill(h_.begin(), h_.end(), 0.0);
-    g_.setZero();
+    if (!grad) std::fill(h_.begin(), h_.end(), 0.0);
+    g.setZero(static_cast<Eigen::Index>(var_ptr_.size()));
   }
   const double* params[kMaxBlocksPerResidual];
   double* jac[kMaxBlocksPerResidual];
@@ -191,8 +192,9 @@ bool BandLm::evaluate(bool jacobians, double* cost) {
         local[a * static_cast<std::size_t>(m) + static_cast<std::size_t>(i)] = v;
         gsum += v * rbuf_[static_cast<std::size_t>(i)];
       }
-      g_[r.vars[a]] += gsum;
+      g[r.vars[a]] += gsum;
     }
+    if (grad) continue;
     double* hv = h_.data();
     std::size_t k = 0;
     for (std::size_t a = 0; a < q; ++a) {
@@ -230,6 +232,37 @@ double BandLm::model_decrease(const Eigen::VectorXd& s) const {
   return -(g_.dot(s) + 0.5 * shs);
 }
 
+namespace {
+
+// The minimiser over [lo, hi] of the cubic through phi(0) = f0, phi'(0) = d0,
+// phi(a) = fa, phi'(a) = da.
+double cubic_step(double f0, double d0, double a, double fa, double da, double lo, double hi) {
+  const double A = fa - f0 - d0 * a, B = da - d0;
+  const double c3 = (B * a - 2.0 * A) / (a * a * a), c2 = (3.0 * A - B * a) / (a * a);
+  const auto p = [&](double t) { return ((c3 * t + c2) * t + d0) * t; };
+  double best = lo, pbest = p(lo);
+  const auto consider = [&](double t) {
+    if (!(t >= lo && t <= hi)) return;
+    const double v = p(t);
+    if (v < pbest) best = t, pbest = v;
+  };
+  consider(hi);
+  const double qa = 3.0 * c3, qb = 2.0 * c2;  // p'(t) = qa t^2 + qb t + d0
+  if (std::abs(qa) > 1e-300) {
+    const double disc = qb * qb - 4.0 * qa * d0;
+    if (disc >= 0.0) {
+      const double sq = std::sqrt(disc);
+      consider((-qb + sq) / (2.0 * qa));
+      consider((-qb - sq) / (2.0 * qa));
+    }
+  } else if (std::abs(qb) > 1e-300) {
+    consider(-d0 / qb);
+  }
+  return best;
+}
+
+}  // namespace
+
 BandLmSummary BandLm::solve(const BandLmOptions& o) {
   BandLmSummary sum;
   index_variables();
@@ -244,56 +277,81 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
   sum.initial_cost = sum.final_cost = cost;
   if (n == 0) return sum;
   read_x(&x_);
-  double max_diag = 0.0;
-  for (int v = 0; v < n; ++v) max_diag = std::max(max_diag, h_[slot(v, v)]);
-  double lambda = o.tau * (max_diag > 0.0 ? max_diag : 1.0), nu = 2.0;
-  Eigen::VectorXd x_new(n), step(n);
+  double radius = o.initial_radius, decrease_factor = 2.0;
+  Eigen::VectorXd step(n), x_try(n), g_try(n);
+  const auto project = [&](double alpha, Eigen::VectorXd* out) {
+    for (int v = 0; v < n; ++v) (*out)[v] = std::max(x_[v] + alpha * step[v], lower_[static_cast<std::size_t>(v)]);
+  };
   for (int it = 0; it < o.max_iterations; ++it) {
     if (g_.lpNorm<Eigen::Infinity>() <= o.gradient_tolerance) break;
-    bool accepted = false;
-    double new_cost = cost;
-    for (int trial = 0; trial < o.max_trials && !accepted; ++trial) {
-      chol_ = h_;
-      for (int v = 0; v < n; ++v) chol_[slot(v, v)] += lambda;
-      bool good = band_cholesky(n, bw_, &chol_);
-      if (good) {
-        step = -g_;
-        band_solve(n, bw_, chol_, &step);
-        good = step.allFinite();
-      }
-      if (good) {
-        for (int v = 0; v < n; ++v) x_new[v] = std::max(x_[v] + step[v], lower_[static_cast<std::size_t>(v)]);
-        step = x_new - x_;
-        const double pred = model_decrease(step);
-        write_x(x_new);
-        ++sum.evaluations;
-        good = pred > 0.0 && evaluate(false, &new_cost);
-        const double rho = good ? (cost - new_cost) / pred : -1.0;
-        if (good && rho > 0.0) {
-          accepted = true;
-          lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-          nu = 2.0;
-          break;
-        }
-        write_x(x_);
-      }
-      lambda *= nu;
-      nu *= 2.0;
+    chol_ = h_;
+    for (int v = 0; v < n; ++v) chol_[slot(v, v)] += std::clamp(h_[slot(v, v)], 1e-6, 1e32) / radius;
+    bool good = band_cholesky(n, bw_, &chol_);
+    double model = 0.0;
+    if (good) {
+      step = -g_;
+      band_solve(n, bw_, chol_, &step);
+      model = model_decrease(step);
+      good = step.allFinite() && model > 0.0;
     }
-    if (!accepted) break;
-    ++sum.iterations;
-    const double decrease = cost - new_cost;
-    x_ = x_new;
-    cost = new_cost;
-    sum.final_cost = cost;
-    if (decrease <= o.function_tolerance * (cost + decrease)) break;
-    if (it + 1 == o.max_iterations) break;  // no Jacobian needed after the last step
-    ++sum.evaluations;
-    if (!evaluate(true, &cost)) {
-      sum.ok = false;
-      return sum;
+    if (!good) {
+      radius /= decrease_factor;
+      decrease_factor *= 2.0;
+      continue;
+    }
+    // Armijo backtracking along the step (projected onto the bounds), cubic
+    // interpolation from the value and slope at both ends, contraction in [1e-3, 0.6]
+    // (Ceres' defaults for the same search).
+    const double d0 = g_.dot(step);
+    double alpha = 1.0, fa = 0.0;
+    bool valid = false;
+    for (int ls = 0; ls < 20; ++ls) {
+      project(alpha, &x_try);
+      write_x(x_try);
+      ++sum.evaluations;
+      valid = evaluate(true, &fa, &g_try);
+      if (valid && fa <= cost + 1e-4 * alpha * d0) break;
+      const double lo = 1e-3 * alpha, hi = 0.6 * alpha;
+      alpha = valid ? cubic_step(cost, d0, alpha, fa, g_try.dot(step), lo, hi) : 0.5 * alpha;
+      valid = false;
+    }
+    if (!valid) {  // the search failed: the full step, as Ceres keeps it
+      alpha = 1.0;
+      project(alpha, &x_try);
+      write_x(x_try);
+      ++sum.evaluations;
+      valid = evaluate(false, &fa);
+    }
+    const double rho = valid ? (cost - fa) / model : -1.0;
+    const double change = (x_try - x_).norm();
+    if (valid && change <= 1e-8 * (x_.norm() + 1e-8)) break;
+    if (valid && std::abs(cost - fa) <= o.function_tolerance * cost) {
+      if (fa < cost)
+        x_ = x_try, cost = fa, sum.final_cost = fa;
+      else
+        write_x(x_);
+      break;
+    }
+    if (valid && rho > o.min_relative_decrease) {
+      x_ = x_try;
+      cost = fa;
+      sum.final_cost = cost;
+      ++sum.iterations;
+      radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)));
+      decrease_factor = 2.0;
+      if (it + 1 == o.max_iterations) break;
+      ++sum.evaluations;
+      if (!evaluate(true, &cost)) {
+        sum.ok = false;
+        return sum;
+      }
+    } else {
+      write_x(x_);
+      radius /= decrease_factor;
+      decrease_factor *= 2.0;
     }
   }
+  write_x(x_);
   return sum;
 }
 

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <vector>
 #include <cmath>
 #include <ctime>
 #include <memory>
+#include <vector>
 
 #include "capbench/planners/cap_planner.hpp"
 #include "capbench/planners/ground_normal_field.hpp"
@@ -42,7 +42,8 @@ double thread_cpu_ms() {
 
 // Value at fraction p of a sorted sample (nearest rank).
 double percentile(const std::vector<double>& sorted, double p) {
-  return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1) + 0.5))];
+  return sorted[std::min(sorted.size() - 1,
+                         static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1) + 0.5))];
 }
 
 capbench::PlanningProblem problem(const capbench::TerrainMap& map) {
@@ -62,9 +63,8 @@ BENCHMARK(BM_NormalField8m)->Unit(benchmark::kMillisecond);
 
 // The cycle: the planner already holds the previous band (a plan from the same state),
 // the robot has moved 0.1 s along it; plan() builds the field and optimises.
-void BM_CapReplanCycle(benchmark::State& state) {
+void replan_cycle(benchmark::State& state, const capbench::CapConfig& cfg) {
   const auto& map = scene().map;
-  const capbench::CapConfig cfg;
   capbench::CapPlanner warm(capbench::RobotModel{}, cfg);
   auto pb = problem(map);
   const auto first = warm.plan(pb);
@@ -105,6 +105,15 @@ void BM_CapReplanCycle(benchmark::State& state) {
   state.counters["cpu_median_ms"] = percentile(cycle_cpu_ms, 0.5);
   state.counters["cpu_p99_ms"] = percentile(cycle_cpu_ms, 0.99);
 }
+void BM_CapReplanCycle(benchmark::State& state) { replan_cycle(state, capbench::CapConfig{}); }
 BENCHMARK(BM_CapReplanCycle)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// The same cycle with the opt-in BandLm solver (cap.band_lm = 1).
+void BM_CapReplanCycleBandLm(benchmark::State& state) {
+  capbench::CapConfig cfg;
+  cfg.teb.band_lm = 1;
+  replan_cycle(state, cfg);
+}
+BENCHMARK(BM_CapReplanCycleBandLm)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace

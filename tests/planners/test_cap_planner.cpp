@@ -219,10 +219,9 @@ TEST(CapConfig, SetValidatesAndNamesTheField) {
   EXPECT_EQ(CapConfig::keys().size(), 34u);
 }
 
-// teb.band_lm = 1 (BandLm instead of ceres::Solve): the same terms, another LM. Flat
-// ground gives the same straight, timed band; on the 37 deg plane it needs 10 inner
-// iterations (the default 5 leave 28 % of the poses traversable; band_lm.hpp says why
-// it is not the default). The capsizing term still makes the difference.
+// teb.band_lm = 1 (BandLm instead of ceres::Solve): the same terms and step rule on a
+// banded factorisation. Flat ground gives the straight, timed band; on the 37 deg plane
+// the capsizing term makes the difference, as with Ceres.
 TEST(CapPlanner, BandLmSolverPlansTheFlatLineAndTheSteepPlane) {
   CapConfig c;
   c.set("band_lm", "1");
@@ -237,7 +236,6 @@ TEST(CapPlanner, BandLmSolverPlansTheFlatLineAndTheSteepPlane) {
 
   const TerrainMap steep = testing::plane_map(37.0 * kPi / 180.0, kPi / 2, -5, -1, 10, 10);
   c.tip_margin = 0.0;
-  c.teb.inner_iterations = 10;
   CapConfig off = c;
   off.w_capsize = 0.0;
   const PlanRun a = plan_once(steep, RobotModel{}, c, {0, 0, kPi / 2 + 0.6}, 0, 8);

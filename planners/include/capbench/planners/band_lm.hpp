@@ -1,26 +1,25 @@
 #pragma once
-// Levenberg-Marquardt for the timed elastic band's sparse least-squares problem, with
-// the damping schedule of g2o's OptimizationAlgorithmLevenberg (the solver TEB itself
-// runs on): min 1/2 sum_i |r_i(x)|^2, step (J^T J + lambda I) delta = -J^T r solved by
-// a banded Cholesky factorisation (the band's J^T J is banded when its blocks are
-// registered in band order: half bandwidth 10 for pose, dt, pose, ...), lambda_0 = tau * max diag(J^T J), and within
-// one iteration up to `max_trials` damped steps until one lowers the cost (Nielsen's update: lambda *= max(1/3, 1 - (2
-// rho - 1)^3) on success, lambda *= nu, nu *= 2 on failure). Lower bounds (the band's time gaps) are kept by projecting
-// each step; the gain ratio rho uses the model decrease of the projected step.
+// Levenberg-Marquardt for the timed elastic band's sparse least-squares problem,
+// min 1/2 sum_i |r_i(x)|^2, with the step rule of Ceres' trust-region LM (the project's
+// default solver) but without its general sparse machinery:
+//   - step (J^T J + D / radius) delta = -J^T r with D = diag(J^T J) clamped to
+//     [1e-6, 1e32] (Marquardt's scaling, which is what Ceres' Jacobi scaling amounts
+//     to), solved by a banded Cholesky factorisation: the band's J^T J is banded when
+//     its blocks are registered in band order (half bandwidth 10 for pose, dt, ...);
+//   - lower bounds (the band's time gaps) by projection, and along the projected step an
+//     Armijo backtracking search with cubic interpolation (sufficient decrease 1e-4,
+//     contraction 1e-3 .. 0.6, at most 20 trials), as Ceres runs for bounded problems;
+//   - gain ratio rho against the model decrease of the full step; rho > 1e-3 accepts
+//     and sets radius /= max(1/3, 1 - (2 rho - 1)^3), otherwise radius /= f, f *= 2;
+//   - `max_iterations` counts every iteration, successful or not, as Ceres'
+//     max_num_iterations does; function tolerance 1e-6, parameter tolerance 1e-8.
+// It is not a copy of Ceres' code, and plans differ from Ceres' at rounding level
+// (which the closed loop amplifies), not in kind: on 45 CAP episodes of Table I's
+// design (15 repetitions per global source) both reached 29.
 //
 // Terms are ceres::CostFunction objects (the same analytic, AutoDiff and NumericDiff
 // terms Ceres gets); parameters are evaluated in place, where the caller keeps them.
-//
-// Opt-in (teb.band_lm = 1), not the default. Why it exists: Ceres' trust-region LM on
-// the band needs its bounded line search on nearly every step (1.9 backtracks per step
-// measured, each with a full Jacobian: 20 Jacobian evaluations per 5-iteration solve),
-// which with the per-Solve preprocessing made the CAP replanning cycle 7.6 ms; BandLm
-// takes one Jacobian per accepted step and ran the same cycle in 3.3 ms. Why it is not
-// the default: at the same 4 x 5 iterations it converges less far on CAP's nonconvex
-// capsizing term (measured on Table I's 15 CAP episodes: 3 successes against Ceres' 11;
-// the 37 deg plane test needs 10 iterations to reach traversable_fraction 1), and more
-// iterations did not restore the closed-loop results (10: CAP with a global path
-// tipped 10/10). The baselines' results were close to Ceres' (TEB 6/15 either way).
+// Opt-in (teb.band_lm = 1); see teb_core.hpp for why the default is still Ceres.
 #include <Eigen/Core>
 #include <initializer_list>
 #include <memory>
@@ -43,11 +42,11 @@ class TermSink {
 };
 
 struct BandLmOptions {
-  int max_iterations = 5;             // accepted steps
-  int max_trials = 10;                // damped steps tried per iteration (g2o: 10)
-  double tau = 1e-5;                  // lambda_0 = tau * max diag(J^T J) (g2o's default)
-  double function_tolerance = 1e-6;   // stop when a step lowers the cost by less than this fraction
-  double gradient_tolerance = 1e-10;  // stop when max |J^T r| (free variables) is below this
+  int max_iterations = 5;               // iterations, successful or not (Ceres' max_num_iterations)
+  double initial_radius = 1e4;          // trust region radius: damping D / radius (Ceres' default)
+  double min_relative_decrease = 1e-3;  // rho above this accepts a step
+  double function_tolerance = 1e-6;     // stop when |cost change| is below this fraction of the cost
+  double gradient_tolerance = 1e-10;    // stop when max |J^T r| (free variables) is below this
 };
 
 struct BandLmSummary {
@@ -100,7 +99,8 @@ class BandLm final : public TermSink {
   void index_variables();
   void build_pattern();
   // Cost at the parameters in place; with `jacobians`, also H = J^T J (lower) and g = J^T r.
-  bool evaluate(bool jacobians, double* cost);
+  // With `grad`, only the gradient (into *grad), no H.
+  bool evaluate(bool jacobians, double* cost, Eigen::VectorXd* grad = nullptr);
   void read_x(Eigen::VectorXd* x) const;
   void write_x(const Eigen::VectorXd& x);
   double model_decrease(const Eigen::VectorXd& step) const;  // -(g.s + s.H.s / 2)

@@ -61,8 +61,10 @@ struct TebConfig {
   // Replan from scratch (LineToGoal) when the goal moved more than this [m].
   double goal_jump = 1.0;
   // 0: ceres::Solve (trust-region LM, SPARSE_NORMAL_CHOLESKY, its bounded line search
-  // for the dt >= 0.01 s bound). 1: BandLm, 2.3x faster per replanning cycle but a
-  // weaker optimiser for CAP at these iteration counts (see band_lm.hpp): opt-in.
+  // for the dt >= 0.01 s bound). 1: BandLm, the same step rule about 1.85x faster per
+  // CAP replanning cycle, with the same closed-loop success on 45 CAP episodes. Still
+  // opt-in: switching the default changes every committed result (results/), which
+  // then has to be regenerated and reviewed as a whole.
   int band_lm = 0;
 
   // InputError("<config>", prefix + "." + field, rule) for a bad value.
