@@ -101,13 +101,17 @@ void BandLm::build_pattern() {
       bw_ = std::max(bw_, *hi - *lo);
     }
   }
+  std::size_t jtotal = 0;
   for (Residual& r : residuals_) {
+    r.joff = jtotal;
+    jtotal += r.vars.size() * static_cast<std::size_t>(r.num_residuals);
     r.slots.clear();
     for (std::size_t a = 0; a < r.vars.size(); ++a)
       for (std::size_t c = 0; c <= a; ++c)
         r.slots.push_back(static_cast<int>(slot(std::max(r.vars[a], r.vars[c]), std::min(r.vars[a], r.vars[c]))));
   }
   h_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(bw_ + 1), 0.0);
+  jstore_.assign(jtotal, 0.0);
   rbuf_.assign(max_r, 0.0);
   jbuf_.assign(max_j, 0.0);
   g_.setZero(n);
@@ -183,32 +187,44 @@ bool BandLm::evaluate(bool jacobians, double* cost, Eigen::VectorXd* grad) {
     const std::size_t q = r.vars.size();
     if (q * static_cast<std::size_t>(m) > sizeof(local) / sizeof(local[0]))
       throw std::logic_error("BandLm: residual block too large");
+    // In gradient-only mode the restricted Jacobian is kept (jstore_), so that an
+    // accepted line-search point gets its J^T J without evaluating again.
+    double* const jl = grad ? jstore_.data() + r.joff : local;
     for (std::size_t a = 0; a < q; ++a) {
       const int s = r.locals[a] / kMaxBlockSize, e = r.locals[a] % kMaxBlockSize;
       double gsum = 0.0;
       for (int i = 0; i < m; ++i) {
         const double v = jac[s][i * jstride[s] + e];
         if (!std::isfinite(v)) return false;
-        local[a * static_cast<std::size_t>(m) + static_cast<std::size_t>(i)] = v;
+        jl[a * static_cast<std::size_t>(m) + static_cast<std::size_t>(i)] = v;
         gsum += v * rbuf_[static_cast<std::size_t>(i)];
       }
       g[r.vars[a]] += gsum;
     }
-    if (grad) continue;
-    double* hv = h_.data();
-    std::size_t k = 0;
-    for (std::size_t a = 0; a < q; ++a) {
-      const double* ja = local + a * static_cast<std::size_t>(m);
-      for (std::size_t c = 0; c <= a; ++c, ++k) {
-        const double* jc = local + c * static_cast<std::size_t>(m);
-        double acc = 0.0;
-        for (int i = 0; i < m; ++i) acc += ja[i] * jc[i];
-        hv[r.slots[k]] += acc;
-      }
-    }
+    if (!grad) accumulate_h(r, local);
   }
   *cost = total;
   return std::isfinite(total);
+}
+
+void BandLm::accumulate_h(const Residual& r, const double* local) {
+  const std::size_t q = r.vars.size(), m = static_cast<std::size_t>(r.num_residuals);
+  double* hv = h_.data();
+  std::size_t k = 0;
+  for (std::size_t a = 0; a < q; ++a) {
+    const double* ja = local + a * m;
+    for (std::size_t c = 0; c <= a; ++c, ++k) {
+      const double* jc = local + c * m;
+      double acc = 0.0;
+      for (std::size_t i = 0; i < m; ++i) acc += ja[i] * jc[i];
+      hv[r.slots[k]] += acc;
+    }
+  }
+}
+
+void BandLm::assemble_h_from_store() {
+  std::fill(h_.begin(), h_.end(), 0.0);
+  for (const Residual& r : residuals_) accumulate_h(r, jstore_.data() + r.joff);
 }
 
 void BandLm::read_x(Eigen::VectorXd* x) const {
@@ -304,12 +320,13 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
     // (Ceres' defaults for the same search).
     const double d0 = g_.dot(step);
     double alpha = 1.0, fa = 0.0;
-    bool valid = false;
+    bool valid = false, stored = false;  // stored: jstore_ and g_try hold J and g at x_try
     for (int ls = 0; ls < 20; ++ls) {
       project(alpha, &x_try);
       write_x(x_try);
       ++sum.evaluations;
       valid = evaluate(true, &fa, &g_try);
+      stored = valid;
       if (valid && fa <= cost + 1e-4 * alpha * d0) break;
       const double lo = 1e-3 * alpha, hi = 0.6 * alpha;
       alpha = valid ? cubic_step(cost, d0, alpha, fa, g_try.dot(step), lo, hi) : 0.5 * alpha;
@@ -321,6 +338,7 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
       write_x(x_try);
       ++sum.evaluations;
       valid = evaluate(false, &fa);
+      stored = false;
     }
     const double rho = valid ? (cost - fa) / model : -1.0;
     const double change = (x_try - x_).norm();
@@ -340,10 +358,15 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
       radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)));
       decrease_factor = 2.0;
       if (it + 1 == o.max_iterations) break;
-      ++sum.evaluations;
-      if (!evaluate(true, &cost)) {
-        sum.ok = false;
-        return sum;
+      if (stored) {  // the J and g a fresh evaluation at x_try would give, bit for bit
+        g_ = g_try;
+        assemble_h_from_store();
+      } else {
+        ++sum.evaluations;
+        if (!evaluate(true, &cost)) {
+          sum.ok = false;
+          return sum;
+        }
       }
     } else {
       write_x(x_);

@@ -94,6 +94,7 @@ class BandLm final : public TermSink {
     std::vector<int> vars;    // free variable indices, same order
     std::vector<int> slots;   // H value slots of the lower-triangle pairs (a >= b in vars order)
     int num_residuals = 0;
+    std::size_t joff = 0;  // this residual's restricted Jacobian in jstore_
   };
 
   void index_variables();
@@ -101,6 +102,8 @@ class BandLm final : public TermSink {
   // Cost at the parameters in place; with `jacobians`, also H = J^T J (lower) and g = J^T r.
   // With `grad`, only the gradient (into *grad), no H.
   bool evaluate(bool jacobians, double* cost, Eigen::VectorXd* grad = nullptr);
+  void accumulate_h(const Residual& r, const double* local);  // H += J_r^T J_r (column-major)
+  void assemble_h_from_store();                               // H from jstore_
   void read_x(Eigen::VectorXd* x) const;
   void write_x(const Eigen::VectorXd& x);
   double model_decrease(const Eigen::VectorXd& step) const;  // -(g.s + s.H.s / 2)
@@ -126,6 +129,7 @@ class BandLm final : public TermSink {
   int bw_ = 0;
   std::vector<double> h_, chol_;
   std::vector<double> rbuf_, jbuf_;  // per-residual scratch
+  std::vector<double> jstore_;       // the last gradient evaluation's restricted Jacobians
 };
 
 }  // namespace capbench
