@@ -50,53 +50,59 @@ GroundNormalField::GroundNormalField(const TerrainMap& map, const GroundNormalFi
   const Heightfield& hf = map.heightfield();
   const std::size_t n = static_cast<std::size_t>(g_.nx) * g_.ny;
   cz_.resize(n);
+  for (int j = 0; j < g_.ny; ++j)
+    for (int i = 0; i < g_.nx; ++i) cz_[idx(i, j)] = hf.at(i, j);
+  // The plane fits are made when a query first needs a cell (a plan touches a few
+  // hundred of an 8 x 8 m map's 6400 cells); each cell's fit is the same whenever it is made.
   cn_.resize(n);
-  const int rad = cfg_.fit_radius;
-  const double r = g_.resolution;
-  for (int j = 0; j < g_.ny; ++j) {
-    for (int i = 0; i < g_.nx; ++i) {
-      cz_[idx(i, j)] = hf.at(i, j);
-      const int i0 = std::max(0, i - rad), i1 = std::min(g_.nx - 1, i + rad);
-      const int j0 = std::max(0, j - rad), j1 = std::min(g_.ny - 1, j + rad);
-      const double cnt = static_cast<double>((i1 - i0 + 1) * (j1 - j0 + 1));
-      double mx = 0, my = 0, mz = 0;
-      for (int jj = j0; jj <= j1; ++jj)
-        for (int ii = i0; ii <= i1; ++ii) mx += ii, my += jj, mz += hf.at(ii, jj);
-      mx /= cnt, my /= cnt, mz /= cnt;
-      double sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, szz = 0;
-      for (int jj = j0; jj <= j1; ++jj) {
-        for (int ii = i0; ii <= i1; ++ii) {
-          const double dx = (ii - mx) * r, dy = (jj - my) * r, dz = hf.at(ii, jj) - mz;
-          sxx += dx * dx, syy += dy * dy, sxy += dx * dy, sxz += dx * dz, syz += dy * dz, szz += dz * dz;
-        }
-      }
-      Eigen::Vector3d nrm;
-      if (std::abs(sxy) <= 1e-12 * sxx && std::abs(sxx - syy) <= 1e-12 * sxx) {
-        // Full symmetric window: the scatter matrix is [[A,0,p],[0,A,q],[p,q,c]] and the
-        // eigenvector of its smallest eigenvalue (the plane normal of the total least
-        // squares / SVD fit) is (-p, -q, A - lambda_min) in closed form, exact on planes.
-        const double A = sxx, D = A - szz, pq = sxz * sxz + syz * syz;
-        const double S = std::sqrt(D * D + 4.0 * pq);
-        const double a_minus_l = D >= 0.0 ? 0.5 * (D + S) : (S - D > 0.0 ? 2.0 * pq / (S - D) : 0.0);
-        nrm = Eigen::Vector3d(-sxz, -syz, a_minus_l);
-      } else {
-        Eigen::Matrix3d C;
-        C << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-        nrm = es.eigenvectors().col(0);
-      }
-      cn_[idx(i, j)] = upward(nrm);
-    }
-  }
+  fitted_.assign(n, 0);
   // Ordinary Kriging matrix of the 9 support cells plus the Lagrange row; it depends
   // only on the grid geometry (in cell units, not even on the resolution).
   Eigen::Matrix<double, 10, 10> K = Eigen::Matrix<double, 10, 10>::Zero();
   for (int a = 0; a < 9; ++a) {
-    for (int b = 0; b < 9; ++b)
-      K(a, b) = gamma(std::hypot(kOff[a][0] - kOff[b][0], kOff[a][1] - kOff[b][1]));
+    for (int b = 0; b < 9; ++b) K(a, b) = gamma(std::hypot(kOff[a][0] - kOff[b][0], kOff[a][1] - kOff[b][1]));
     K(a, 9) = K(9, a) = 1.0;
   }
   kinv_ = K.fullPivLu().inverse();
+}
+
+const Eigen::Vector3d& GroundNormalField::normal_of(int i, int j) const {
+  const std::size_t c = idx(i, j);
+  if (fitted_[c]) return cn_[c];
+  const int rad = cfg_.fit_radius;
+  const double r = g_.resolution;
+  const int i0 = std::max(0, i - rad), i1 = std::min(g_.nx - 1, i + rad);
+  const int j0 = std::max(0, j - rad), j1 = std::min(g_.ny - 1, j + rad);
+  const double cnt = static_cast<double>((i1 - i0 + 1) * (j1 - j0 + 1));
+  double mx = 0, my = 0, mz = 0;
+  for (int jj = j0; jj <= j1; ++jj)
+    for (int ii = i0; ii <= i1; ++ii) mx += ii, my += jj, mz += cz_[idx(ii, jj)];
+  mx /= cnt, my /= cnt, mz /= cnt;
+  double sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, szz = 0;
+  for (int jj = j0; jj <= j1; ++jj) {
+    for (int ii = i0; ii <= i1; ++ii) {
+      const double dx = (ii - mx) * r, dy = (jj - my) * r, dz = cz_[idx(ii, jj)] - mz;
+      sxx += dx * dx, syy += dy * dy, sxy += dx * dy, sxz += dx * dz, syz += dy * dz, szz += dz * dz;
+    }
+  }
+  Eigen::Vector3d nrm;
+  if (std::abs(sxy) <= 1e-12 * sxx && std::abs(sxx - syy) <= 1e-12 * sxx) {
+    // Full symmetric window: the scatter matrix is [[A,0,p],[0,A,q],[p,q,c]] and the
+    // eigenvector of its smallest eigenvalue (the plane normal of the total least
+    // squares / SVD fit) is (-p, -q, A - lambda_min) in closed form, exact on planes.
+    const double A = sxx, D = A - szz, pq = sxz * sxz + syz * syz;
+    const double S = std::sqrt(D * D + 4.0 * pq);
+    const double a_minus_l = D >= 0.0 ? 0.5 * (D + S) : (S - D > 0.0 ? 2.0 * pq / (S - D) : 0.0);
+    nrm = Eigen::Vector3d(-sxz, -syz, a_minus_l);
+  } else {
+    Eigen::Matrix3d C;
+    C << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+    nrm = es.eigenvectors().col(0);
+  }
+  cn_[c] = upward(nrm);
+  fitted_[c] = 1;
+  return cn_[c];
 }
 
 void GroundNormalField::weights(double x, double y, int* ic_out, int* jc_out, double* qx_out, double* qy_out,
@@ -107,13 +113,21 @@ void GroundNormalField::weights(double x, double y, int* ic_out, int* jc_out, do
   const int ic = std::clamp(g_.nearest_i(x), 1, g_.nx - 2);
   const int jc = std::clamp(g_.nearest_j(y), 1, g_.ny - 2);
   const double qx = (x - g_.x_of(ic)) / r, qy = (y - g_.y_of(jc)) / r;
-  double rhs[10];
-  for (int k = 0; k < 9; ++k) rhs[k] = gamma(std::hypot(qx - kOff[k][0], qy - kOff[k][1]));
-  rhs[9] = 1.0;
-  // lambda = K^-1 rhs; the Lagrange multiplier (row 9) is not needed.
+  // The Gaussian variogram separates: 1 - exp(-(dx^2 + dy^2) / R^2) = 1 - ex(dx) ey(dy),
+  // so the 9 right-hand sides need 6 exponentials (and no square roots).
+  const double inv_r2 = 1.0 / (cfg_.variogram_range_cells * cfg_.variogram_range_cells);
+  double ex[3], ey[3];
+  for (int a = 0; a < 3; ++a) {
+    const double ux = qx - (a - 1), uy = qy - (a - 1);
+    ex[a] = std::exp(-ux * ux * inv_r2);
+    ey[a] = std::exp(-uy * uy * inv_r2);
+  }
+  double rhs[9];
+  for (int k = 0; k < 9; ++k) rhs[k] = 1.0 - ex[kOff[k][0] + 1] * ey[kOff[k][1] + 1];
+  // lambda = K^-1 (rhs, 1); the Lagrange multiplier (row 9) is not needed.
   for (int a = 0; a < 9; ++a) {
-    double acc = 0.0;
-    for (int b = 0; b < 10; ++b) acc += kinv_(a, b) * rhs[b];
+    double acc = kinv_(a, 9);
+    for (int b = 0; b < 9; ++b) acc += kinv_(a, b) * rhs[b];
     lambda[a] = acc;
   }
   *ic_out = ic, *jc_out = jc, *qx_out = qx, *qy_out = qy;
@@ -127,16 +141,16 @@ GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
   // Heights are Kriged as residuals to the centre cell's fitted plane: ordinary
   // Kriging reproduces only constants, and this detrending makes planes exact too
   // (which the SE(3) mapping needs: it fits a plane to heights at the wheels).
-  const Eigen::Vector3d& nc = cn_[idx(ic, jc)];
+  const Eigen::Vector3d& nc = normal_of(ic, jc);
   const double gx = -nc.x() / nc.z() * r, gy = -nc.y() / nc.z() * r;  // height change per cell
   const double zc = cz_[idx(ic, jc)];
   Sample s;
   double dz = 0.0;
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
   for (int k = 0; k < 9; ++k) {
-    const std::size_t c = idx(ic + kOff[k][0], jc + kOff[k][1]);
-    dz += lambda[k] * (cz_[c] - zc - gx * kOff[k][0] - gy * kOff[k][1]);
-    n += lambda[k] * cn_[c];
+    const int i = ic + kOff[k][0], j = jc + kOff[k][1];
+    dz += lambda[k] * (cz_[idx(i, j)] - zc - gx * kOff[k][0] - gy * kOff[k][1]);
+    n += lambda[k] * normal_of(i, j);
   }
   s.z = zc + gx * qx + gy * qy + dz;
   s.normal = upward(n);
@@ -148,7 +162,7 @@ Eigen::Vector3d GroundNormalField::normal_at(double x, double y) const {
   double qx = 0, qy = 0, lambda[9];
   weights(x, y, &ic, &jc, &qx, &qy, lambda);
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (int k = 0; k < 9; ++k) n += lambda[k] * cn_[idx(ic + kOff[k][0], jc + kOff[k][1])];
+  for (int k = 0; k < 9; ++k) n += lambda[k] * normal_of(ic + kOff[k][0], jc + kOff[k][1]);
   return upward(n);
 }
 

@@ -55,9 +55,18 @@ capbench::PlanningProblem problem(const capbench::TerrainMap& map) {
   return pb;
 }
 
+// The whole field: construction and every cell's plane fit (which a plan makes only
+// for the cells its queries touch).
 void BM_NormalField8m(benchmark::State& state) {
   const auto& map = scene().map;
-  for (auto _ : state) benchmark::DoNotOptimize(capbench::GroundNormalField(map));
+  const auto& g = map.geometry();
+  for (auto _ : state) {
+    const capbench::GroundNormalField field(map);
+    double s = 0.0;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) s += field.cell_normal(i, j).z();
+    benchmark::DoNotOptimize(s);
+  }
 }
 BENCHMARK(BM_NormalField8m)->Unit(benchmark::kMillisecond);
 

@@ -7,9 +7,12 @@
 // (z, nx, ny, nz) is predicted by textbook ordinary Kriging over the 3x3 cells around
 // the cell containing the query, with the variogram below; the normal is then
 // renormalised. Heights are Kriged as residuals to the centre cell's fitted plane, so
-// that planes come out exact in z as well as in the normal. The 9 offsets are the same for every cell, so the Kriging matrix and
-// its inverse depend only on the grid geometry and are computed once; a query solves
-// only the right-hand side (which depends only on the position within the cell).
+// that planes come out exact in z as well as in the normal. The 9 offsets are the same
+// for every cell, so the Kriging matrix and its inverse depend only on the grid
+// geometry and are computed once; a query solves only the right-hand side (which
+// depends only on the position within the cell, and with the Gaussian variogram
+// separates into 3 + 3 exponentials). Each cell's plane fit is made when a query first
+// needs it: a plan touches a few hundred of a local map's thousands of cells.
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <vector>
@@ -48,7 +51,7 @@ class GroundNormalField {
 
   // Per-cell values (the SVD fit) at sample (i, j).
   double cell_z(int i, int j) const { return cz_[idx(i, j)]; }
-  Eigen::Vector3d cell_normal(int i, int j) const { return cn_[idx(i, j)]; }
+  Eigen::Vector3d cell_normal(int i, int j) const { return normal_of(i, j); }
   const GridGeometry& geometry() const { return g_; }
 
  private:
@@ -60,7 +63,11 @@ class GroundNormalField {
   GridGeometry g_;
   GroundNormalFieldConfig cfg_;
   std::vector<double> cz_;
-  std::vector<Eigen::Vector3d> cn_;
+  // The per-cell fits are made on first use (normal_of), so a query is const but not
+  // thread-safe: one field per planner, queried from one thread (as CAP does).
+  const Eigen::Vector3d& normal_of(int i, int j) const;
+  mutable std::vector<Eigen::Vector3d> cn_;
+  mutable std::vector<unsigned char> fitted_;
   Eigen::Matrix<double, 10, 10> kinv_;  // inverse of the ordinary-Kriging matrix (9 + Lagrange)
 };
 
