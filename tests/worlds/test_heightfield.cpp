@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <thread>
 
 #include "capbench/worlds/error.hpp"
@@ -68,7 +70,8 @@ TEST(Heightfield, CropIsALocalWindowOnTheSameGrid) {
   EXPECT_NEAR(c.geometry().origin_x, 3.0, 1e-12);
   EXPECT_NEAR(c.geometry().origin_y, 0.5, 1e-12);
   for (int j = 0; j < c.ny(); ++j)
-    for (int i = 0; i < c.nx(); ++i) EXPECT_DOUBLE_EQ(c.at(i, j), hf.height(c.geometry().x_of(i), c.geometry().y_of(j)));
+    for (int i = 0; i < c.nx(); ++i)
+      EXPECT_DOUBLE_EQ(c.at(i, j), hf.height(c.geometry().x_of(i), c.geometry().y_of(j)));
   // Clipped at the border.
   const Heightfield e = hf.crop(1.0, -2.0, 2.0, 2.0);
   EXPECT_NEAR(e.geometry().origin_x, 1.0, 1e-12);
@@ -93,6 +96,49 @@ TEST(TerrainMap, SteepButNaturalSlopeIsNotAnObstacle) {
   const TerrainMap m(hf);
   EXPECT_EQ(m.obstacle_count(), 0u);
   EXPECT_TRUE(std::isinf(m.clearance(1, 1)));
+}
+
+// The classification by its definition (a neighbour within obstacle_radius_m lower by
+// more than max(obstacle_step_m, tan(obstacle_slope_deg) * distance)), cell by cell,
+// against the map's (which first rules cells out with square minima).
+TEST(TerrainMap, ObstacleCellsMatchTheDefinitionOnRoughGround) {
+  const int n = 61;
+  const double res = 0.1;
+  GridGeometry g{0, 0, res, n, n};
+  std::vector<double> h(static_cast<std::size_t>(n * n));
+  std::uint64_t s = 12345;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+      const double noise = static_cast<double>(s >> 11) / 9007199254740992.0;  // [0, 1)
+      // Slopes from 0 to about 60 deg, roughness, and a few posts and steps.
+      double z = 0.5 * std::sin(0.15 * i) * std::cos(0.11 * j) * (1 + i / 20.0) + 0.03 * noise;
+      if ((i * 7 + j * 13) % 53 == 0) z += 0.6;
+      if (i > 40 && j > 30) z += 0.17;
+      h[static_cast<std::size_t>(j * n + i)] = z;
+    }
+  const TerrainMapOptions o;
+  const TerrainMap m(Heightfield(g, h), o);
+  const int r = static_cast<int>(std::ceil(o.obstacle_radius_m / res));
+  const double tan_lim = std::tan(o.obstacle_slope_deg * M_PI / 180.0);
+  std::size_t count = 0, mismatches = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      bool obs = false;
+      for (int dj = -r; dj <= r && !obs; ++dj)
+        for (int di = -r; di <= r && !obs; ++di) {
+          const int ii = i + di, jj = j + dj;
+          if ((di == 0 && dj == 0) || di * di + dj * dj > r * r || ii < 0 || jj < 0 || ii >= n || jj >= n) continue;
+          const double thr = std::max(o.obstacle_step_m, tan_lim * std::sqrt(double(di * di + dj * dj)) * res);
+          obs = h[static_cast<std::size_t>(j * n + i)] - h[static_cast<std::size_t>(jj * n + ii)] > thr;
+        }
+      count += obs;
+      mismatches += obs != m.obstacle_cell(i, j);
+    }
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_EQ(m.obstacle_count(), count);
+  EXPECT_GT(count, 20u);               // the posts and the step's edge
+  EXPECT_LT(count, 3u * 3721u / 10u);  // but not the slopes
 }
 
 TEST(TerrainMap, ConcurrentQueriesAgree) {

@@ -76,9 +76,42 @@ TerrainMap::TerrainMap(Heightfield hf, TerrainMapOptions options) : hf_(std::mov
       disc.push_back({di, dj, std::max(opt_.obstacle_step_m, tan_lim * std::sqrt(dist2) * res)});
     }
   }
+  // A sufficient test for "no obstacle" first: every disc offset at Chebyshev distance
+  // k lies in the (2k+1)^2 square around the cell, and its threshold is at least
+  // T_k = max(step, tan(slope) * k * res) (its Euclidean distance is >= k cells); so
+  // when h - min(square k) <= T_k for every k, no offset can exceed its threshold and the
+  // full disc test below (which decides) would find nothing.
+  std::vector<std::vector<double>> sq_min(static_cast<std::size_t>(r) + 1);
+  std::vector<double> sq_thr(static_cast<std::size_t>(r) + 1, 0.0);
+  {
+    std::vector<double> row_min(obstacle_.size());  // min over columns i - k .. i + k
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) row_min[idx(i, j)] = hf_.at(i, j);
+    for (int k = 1; k <= r; ++k) {
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          double& m = row_min[idx(i, j)];
+          if (i - k >= 0) m = std::min(m, hf_.at(i - k, j));
+          if (i + k < nx) m = std::min(m, hf_.at(i + k, j));
+        }
+      std::vector<double>& sq = sq_min[static_cast<std::size_t>(k)];
+      sq.resize(obstacle_.size());
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          double m = row_min[idx(i, j)];
+          for (int jj = std::max(0, j - k); jj <= std::min(ny - 1, j + k); ++jj) m = std::min(m, row_min[idx(i, jj)]);
+          sq[idx(i, j)] = m;
+        }
+      sq_thr[static_cast<std::size_t>(k)] = std::max(opt_.obstacle_step_m, tan_lim * k * res);
+    }
+  }
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const double h = hf_.at(i, j);
+      bool maybe = false;
+      for (int k = 1; k <= r && !maybe; ++k)
+        maybe = h - sq_min[static_cast<std::size_t>(k)][idx(i, j)] > sq_thr[static_cast<std::size_t>(k)];
+      if (!maybe) continue;
       const bool interior = i >= r && j >= r && i + r < nx && j + r < ny;
       bool obs = false;
       for (const Offset& o : disc) {
