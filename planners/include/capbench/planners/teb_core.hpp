@@ -61,10 +61,10 @@ struct TebConfig {
   // Replan from scratch (LineToGoal) when the goal moved more than this [m].
   double goal_jump = 1.0;
   // 0: ceres::Solve (trust-region LM, SPARSE_NORMAL_CHOLESKY, its bounded line search
-  // for the dt >= 0.01 s bound). 1: BandLm, the same step rule about 1.85x faster per
-  // CAP replanning cycle, with the same closed-loop success on 45 CAP episodes. Still
-  // opt-in: switching the default changes every committed result (results/), which
-  // then has to be regenerated and reviewed as a whole.
+  // for the dt >= 0.01 s bound). 1: BandLm, the same step rule about 2.1x faster per
+  // CAP replanning cycle. Opt-in: on 90 CAP episodes of Table I's design it reached
+  // the goal 49 times against Ceres' 53 (within the noise of 90 chaotic runs, but never
+  // ahead), and the unjittered default episode tips over with it where Ceres reaches.
   int band_lm = 0;
 
   // InputError("<config>", prefix + "." + field, rule) for a bad value.
