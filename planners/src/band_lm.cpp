@@ -358,7 +358,7 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
       radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)));
       decrease_factor = 2.0;
       if (it + 1 == o.max_iterations) break;
-      if (stored) {  // the J and g a fresh evaluation at x_try would give, bit for bit
+      if (stored && o.reuse_search_jacobians) {  // the J and g a fresh evaluation at x_try would give
         g_ = g_try;
         assemble_h_from_store();
       } else {

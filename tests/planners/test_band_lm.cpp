@@ -80,6 +80,54 @@ struct Pull {
   }
 };
 
+struct RosenbrockPair {
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    r[0] = T(10.0) * (b[0] - a[0] * a[0]);
+    r[1] = T(1.0) - a[0];
+    r[2] = T(3.0) * (a[1] - b[1]);
+    return true;
+  }
+};
+
+// Extended Rosenbrock over a chain of 2-element blocks (banded J^T J), one element
+// bounded from below: the solve with the line search's Jacobians reused for accepted
+// steps gives bit for bit the parameters of the solve that evaluates again, with fewer
+// evaluations.
+TEST(BandLm, ReusingTheSearchJacobiansChangesNothingButTheEvaluationCount) {
+  const auto solve = [](bool reuse, BandLmSummary* summary) {
+    std::vector<std::array<double, 2>> x(8);
+    for (std::size_t k = 0; k < x.size(); ++k)
+      x[k] = {-1.2 + 0.1 * static_cast<double>(k), 1.0 - 0.2 * static_cast<double>(k)};
+    BandLm lm;
+    for (auto& b : x) lm.add_block(b.data(), 2);
+    lm.set_lower_bound(x[3].data(), 0, -0.5);
+    for (std::size_t k = 0; k + 1 < x.size(); ++k)
+      lm.add(new ceres::AutoDiffCostFunction<RosenbrockPair, 3, 2, 2>(new RosenbrockPair),
+             {x[k].data(), x[k + 1].data()});
+    BandLmOptions o;
+    o.max_iterations = 40;
+    o.reuse_search_jacobians = reuse;
+    *summary = lm.solve(o);
+    return x;
+  };
+  BandLmSummary with{}, without{};
+  const auto a = solve(true, &with);
+  const auto b = solve(false, &without);
+  ASSERT_TRUE(with.ok);
+  ASSERT_TRUE(without.ok);
+  EXPECT_GT(with.iterations, 5);
+  EXPECT_EQ(with.iterations, without.iterations);
+  EXPECT_EQ(with.final_cost, without.final_cost);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k][0], b[k][0]) << k;
+    EXPECT_EQ(a[k][1], b[k][1]) << k;
+  }
+  EXPECT_GE(a[3][0], -0.5);
+  EXPECT_LT(with.final_cost, 1e-3 * with.initial_cost);
+  EXPECT_LT(with.evaluations, without.evaluations);
+}
+
 TEST(BandLm, KeepsLowerBoundsAndConstantElements) {
   std::array<double, 2> p = {3.0, 5.0};
   BandLm lm;

@@ -47,6 +47,10 @@ struct BandLmOptions {
   double min_relative_decrease = 1e-3;  // rho above this accepts a step
   double function_tolerance = 1e-6;     // stop when |cost change| is below this fraction of the cost
   double gradient_tolerance = 1e-10;    // stop when max |J^T r| (free variables) is below this
+  // An accepted line-search point takes J^T J from the Jacobians the search evaluated
+  // there instead of evaluating again: the same numbers, one evaluation fewer per
+  // accepted step. false evaluates again (kept so that a test can compare the two).
+  bool reuse_search_jacobians = true;
 };
 
 struct BandLmSummary {
