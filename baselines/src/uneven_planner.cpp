@@ -9,6 +9,7 @@
 
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/baselines/teb_planner.hpp"
+#include "capbench/planners/last_evaluation.hpp"
 #include "capbench/planners/teb_terms.hpp"
 #include "capbench/worlds/error.hpp"
 
@@ -75,9 +76,10 @@ class UnevenHook final : public TebTermHook {
     const std::size_t n = band.size();
     const double sw = std::sqrt(cfg_.w_terrain);
     for (std::size_t k = first; k <= last && k < n; ++k) {
-      sink.add(new ceres::NumericDiffCostFunction<TerrainHinge, ceres::CENTRAL, 2, 3>(new TerrainHinge{
-                   &map_, cfg_.pca, sw, cfg_.cos_xi_min, cfg_.cos_xi_margin, cfg_.sigma_max, cfg_.sigma_margin}),
-               {band.poses[k].data()});
+      sink.add(
+          new LastEvaluation(new ceres::NumericDiffCostFunction<TerrainHinge, ceres::CENTRAL, 2, 3>(new TerrainHinge{
+              &map_, cfg_.pca, sw, cfg_.cos_xi_min, cfg_.cos_xi_margin, cfg_.sigma_max, cfg_.sigma_margin})),
+          {band.poses[k].data()});
     }
     // The core already bounds v, omega, a at the flat-ground limits; where the ground
     // tilts, add the same terms at the corrected (tighter) limits.
