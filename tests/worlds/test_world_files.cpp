@@ -108,3 +108,20 @@ TEST(RobotFile, BadValues) {
   }
   EXPECT_THROW(load_robot(d.write("r2.yaml", "name: x\nwheels: 6\n")), InputError);
 }
+
+// Finite but absurd sizes: a 1e36 m track (found by fuzz_robot_yaml) and a centre of
+// mass so low that the roll tip angle rounds to 90 deg are refused, naming the field.
+TEST(RobotFile, RefusesSizesThatCannotTip) {
+  TempDir d;
+  const auto field_of = [&](const std::string& name, const std::string& yaml) {
+    try {
+      load_robot(d.write(name, yaml));
+    } catch (const InputError& e) {
+      return e.field();
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(field_of("a.yaml", "name: x\ntrack: 1e36\n"), "track");
+  EXPECT_EQ(field_of("b.yaml", "name: x\ntrack: 100\nwheel_radius: 1e-300\ncom_height: 1e-299\n"), "com_height");
+  EXPECT_EQ(field_of("c.yaml", "name: x\ntrack: 100\n"), "(accepted)");
+}

@@ -1,0 +1,2 @@
+name: r
+track: 1e36
