@@ -256,6 +256,8 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
       if (pb.map->contains(pts[i].x(), pts[i].y())) vias.push_back(pts[i]);
   }
 
+  // Outlives every outer iteration's terms (they point into it).
+  teb_terms::analytic::SegmentVelocities segments;
   for (int outer = 0; outer < c.outer_iterations; ++outer) {
     resize();
     const std::size_t n = band_.size();
@@ -301,26 +303,30 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
       if (goal_yaw_fixed) lm.set_constant(band_.poses[n - 1].data(), 2);
     }
 
+    // Segment k's velocity, shared by the velocity, acceleration and boundary terms.
+    segments.resize(n - 1);
+    const auto seg = [&](std::size_t k) { return ta::SegmentSource{&segments, k}; };
     const double sw_t = std::sqrt(c.w_time);
     for (std::size_t k = 0; k + 1 < n; ++k) {
       sink.add(new ta::TimeCost({sw_t}), {&band_.dt[k]});
       sink.add(new ta::KinematicsCost({std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}),
                {band_.poses[k].data(), band_.poses[k + 1].data()});
-      sink.add(new ta::VelocityCost(
-                   {std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max, c.v_max_backwards, c.omega_max, eps}),
-               {band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]});
+      sink.add(
+          new ta::VelocityCost(
+              {std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max, c.v_max_backwards, c.omega_max, eps}, seg(k)),
+          {band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]});
     }
     const double sw_a = std::sqrt(c.w_acceleration), sw_al = std::sqrt(c.w_alpha);
     for (std::size_t k = 0; k + 2 < n; ++k) {
-      sink.add(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}),
+      sink.add(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}, seg(k)),
                {band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(), &band_.dt[k],
                 &band_.dt[k + 1]});
     }
     // The robot's measured velocity at the start, standstill at the goal.
-    sink.add(
-        new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}),
-        {band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]});
-    sink.add(new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}),
+    sink.add(new ta::BoundaryAccelerationCost(
+                 {sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}, seg(0)),
+             {band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]});
+    sink.add(new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}, seg(n - 2)),
              {band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]});
 
     // Obstacles: the nearest obstacle sample of each free pose, held fixed during LM.

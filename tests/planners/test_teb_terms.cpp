@@ -242,5 +242,44 @@ TEST(TebAnalyticJacobians, AtSeededRandomPoints) {
   EXPECT_LT(back, 180);
 }
 
+// The shared segment velocities: terms that read them give bit for bit what terms that
+// compute them give, also after a parameter of the segment changes (the entry must be
+// recomputed, not reused).
+TEST(SegmentVelocities, SharedTermsMatchUnsharedBitForBitAndFollowParameterChanges) {
+  Lcg g{7};
+  std::vector<double> a = pose(g, 0.3), b = pose(g, 0.3), c = pose(g, 0.3), dt1{0.3}, dt2{0.25};
+  ta::SegmentVelocities cache;
+  cache.resize(2);
+  // Tight bounds: every hinge active, so every parameter shows in the residuals.
+  const tt::VelocityTerm vt{3.16, 1.0, 0.01, 0.01, 0.01, 0.001};
+  const tt::AccelerationTerm at{3.16, 1.0, 0.001, 0.001, 0.0001};
+  const ta::VelocityCost v_shared(vt, {&cache, 1}), v_own(vt);
+  const ta::AccelerationCost a_shared(at, {&cache, 0}), a_own(at);
+  const auto eval = [](const ceres::CostFunction& f, std::vector<const double*> p, int nj) {
+    std::vector<double> out(2 + 2 * 11, -1.0);
+    std::vector<double*> j;
+    const std::vector<int> sizes{3, 3, 3, 1, 1};
+    std::size_t off = 2;
+    for (int i = 0; i < nj; ++i) j.push_back(out.data() + off), off += 2 * static_cast<std::size_t>(sizes[i]);
+    EXPECT_TRUE(f.Evaluate(p.data(), out.data(), j.data()));
+    return out;
+  };
+  std::vector<double> last_a;
+  for (int round = 0; round < 4; ++round) {
+    // Segment 1 (b -> c) through the velocity term first, then through the acceleration
+    // term, which also fills segment 0; then the other order after a change.
+    const auto vs = eval(v_shared, {b.data(), c.data(), dt2.data()}, 3);
+    const auto as = eval(a_shared, {a.data(), b.data(), c.data(), dt1.data(), dt2.data()}, 5);
+    EXPECT_EQ(vs, eval(v_own, {b.data(), c.data(), dt2.data()}, 3)) << "round " << round;
+    EXPECT_EQ(as, eval(a_own, {a.data(), b.data(), c.data(), dt1.data(), dt2.data()}, 5)) << "round " << round;
+    EXPECT_NE(as, last_a) << "round " << round;  // the change showed (the check can fail)
+    last_a = as;
+    // Move parameters of each kind in turn: yaws, a position, a gap.
+    if (round == 0) c[2] += 0.4;
+    if (round == 1) b[0] += 0.05, dt2[0] = 0.4;
+    if (round == 2) a[2] -= 0.3;
+  }
+}
+
 }  // namespace
 }  // namespace capbench

@@ -8,6 +8,8 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <cstddef>
+#include <vector>
 
 namespace capbench::teb_terms {
 
@@ -183,9 +185,10 @@ inline double hinge_abs_slope(double x, double bound, double eps) {
 
 // segment_velocity's v and omega with their partial derivatives.
 struct SegmentVelocity {
-  double v, w;
-  double dv_a[2], dv_b[2], dv_dt;  // dv/d(a.x, a.y), dv/d(b.x, b.y), dv/d dt (dv/d yaw = 0)
-  double dw_ayaw, dw_byaw, dw_dt;  // domega/d a.yaw, d b.yaw, d dt
+  double v = 0, w = 0;
+  double dv_a[2] = {0, 0}, dv_b[2] = {0, 0}, dv_dt = 0;  // dv/d(a.x, a.y), dv/d(b.x, b.y), dv/d dt (dv/d yaw = 0)
+  double dw_ayaw = 0, dw_byaw = 0, dw_dt = 0;            // domega/d a.yaw, d b.yaw, d dt
+  SegmentVelocity() = default;
   SegmentVelocity(const double* a, const double* b, const double* dt) {
     // segment_velocity's arithmetic, once, with the derivatives.
     const double dx = b[0] - a[0], dy = b[1] - a[1];
@@ -200,6 +203,48 @@ struct SegmentVelocity {
     dw_byaw = 1.0 / dt[0];
     dw_ayaw = -dw_byaw;
     dw_dt = -w / dt[0];
+  }
+};
+
+// The band's segment velocities at the point being evaluated, shared by the terms that
+// need them: segment k's v and omega serve its velocity term, the acceleration terms
+// of k - 1 and k and a boundary term, and LM evaluates each accepted point more than
+// once. An entry is recomputed when its segment's parameters change (compared bit for
+// bit), so the values are exactly those of computing them in every term. Not
+// thread-safe: the solvers evaluate serially (Ceres with num_threads = 1).
+class SegmentVelocities {
+ public:
+  void resize(std::size_t segments) { e_.assign(segments, Entry{}); }
+  // Segment k, a -> b over dt (pointers into the band's parameters).
+  const SegmentVelocity& at(std::size_t k, const double* a, const double* b, const double* dt) const {
+    Entry& e = e_[k];
+    const double key[7] = {a[0], a[1], a[2], b[0], b[1], b[2], dt[0]};
+    bool same = e.valid;
+    for (int i = 0; i < 7 && same; ++i) same = key[i] == e.key[i];
+    if (!same) {
+      e.s = SegmentVelocity(a, b, dt);
+      for (int i = 0; i < 7; ++i) e.key[i] = key[i];
+      e.valid = true;
+    }
+    return e.s;
+  }
+
+ private:
+  struct Entry {
+    bool valid = false;
+    double key[7] = {0, 0, 0, 0, 0, 0, 0};
+    SegmentVelocity s;
+  };
+  mutable std::vector<Entry> e_;
+};
+
+// Where a term finds its segments' velocities: in `cache` (segment `k` and, for the
+// acceleration term, k + 1) or, with no cache, computed in place.
+struct SegmentSource {
+  const SegmentVelocities* cache = nullptr;
+  std::size_t k = 0;
+  SegmentVelocity get(std::size_t offset, const double* a, const double* b, const double* dt) const {
+    return cache ? cache->at(k + offset, a, b, dt) : SegmentVelocity(a, b, dt);
   }
 };
 
@@ -250,9 +295,9 @@ class KinematicsCost final : public ceres::SizedCostFunction<2, 3, 3> {
 
 class VelocityCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
  public:
-  explicit VelocityCost(const VelocityTerm& f) : f_(f) {}
+  explicit VelocityCost(const VelocityTerm& f, SegmentSource src = {}) : f_(f), src_(src) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const SegmentVelocity s(p[0], p[1], p[2]);
+    const SegmentVelocity s = src_.get(0, p[0], p[1], p[2]);
     f_.residuals(s.v, s.w, r);
     if (!J) return true;
     const double gv = f_.sw_v * hinge_abs_slope(s.v, s.v >= 0.0 ? f_.v_max : f_.v_back, f_.eps);
@@ -273,13 +318,15 @@ class VelocityCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
 
  private:
   VelocityTerm f_;
+  SegmentSource src_;
 };
 
 class AccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 3, 1, 1> {
  public:
-  explicit AccelerationCost(const AccelerationTerm& f) : f_(f) {}
+  // src.k: the segment a -> b (the second is k + 1).
+  explicit AccelerationCost(const AccelerationTerm& f, SegmentSource src = {}) : f_(f), src_(src) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const SegmentVelocity s1(p[0], p[1], p[3]), s2(p[1], p[2], p[4]);
+    const SegmentVelocity s1 = src_.get(0, p[0], p[1], p[3]), s2 = src_.get(1, p[1], p[2], p[4]);
     const double tsum = p[3][0] + p[4][0];
     f_.residuals(s1.v, s1.w, s2.v, s2.w, tsum, r);
     if (!J) return true;
@@ -310,13 +357,14 @@ class AccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 3, 1, 1>
 
  private:
   AccelerationTerm f_;
+  SegmentSource src_;
 };
 
 class BoundaryAccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
  public:
-  explicit BoundaryAccelerationCost(const BoundaryAccelerationTerm& f) : f_(f) {}
+  explicit BoundaryAccelerationCost(const BoundaryAccelerationTerm& f, SegmentSource src = {}) : f_(f), src_(src) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const SegmentVelocity s(p[0], p[1], p[2]);
+    const SegmentVelocity s = src_.get(0, p[0], p[1], p[2]);
     f_.residuals(s.v, s.w, p[2][0], r);
     if (!J) return true;
     const double dt = p[2][0], sg = f_.from_fixed ? 1.0 : -1.0;
@@ -343,6 +391,7 @@ class BoundaryAccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 
 
  private:
   BoundaryAccelerationTerm f_;
+  SegmentSource src_;
 };
 
 class ObstacleCost final : public ceres::SizedCostFunction<1, 3> {
