@@ -50,6 +50,7 @@ void BandLm::add(ceres::CostFunction* cost, std::initializer_list<double*> block
   const auto& sizes = cost->parameter_block_sizes();
   if (sizes.size() != blocks.size() || blocks.size() > static_cast<std::size_t>(kMaxBlocksPerResidual))
     throw std::invalid_argument("BandLm: parameter blocks do not match the cost function");
+  r.blocks.reserve(blocks.size());
   std::size_t i = 0;
   for (double* p : blocks) {
     const auto it = block_of_.find(p);
@@ -84,6 +85,12 @@ void BandLm::build_pattern() {
   for (Residual& r : residuals_) {
     r.locals.clear();
     r.vars.clear();
+    std::size_t free_vars = 0;
+    for (int blk : r.blocks)
+      for (int e = 0; e < blocks_[static_cast<std::size_t>(blk)].size; ++e)
+        free_vars += blocks_[static_cast<std::size_t>(blk)].var[e] >= 0 ? 1 : 0;
+    r.locals.reserve(free_vars);  // one allocation each (the band's plans add a few hundred residuals)
+    r.vars.reserve(free_vars);
     std::size_t jsize = 0;
     for (std::size_t s = 0; s < r.blocks.size(); ++s) {
       const Block& b = blocks_[static_cast<std::size_t>(r.blocks[s])];
@@ -106,6 +113,7 @@ void BandLm::build_pattern() {
     r.joff = jtotal;
     jtotal += r.vars.size() * static_cast<std::size_t>(r.num_residuals);
     r.slots.clear();
+    r.slots.reserve(r.vars.size() * (r.vars.size() + 1) / 2);
     for (std::size_t a = 0; a < r.vars.size(); ++a)
       for (std::size_t c = 0; c <= a; ++c)
         r.slots.push_back(static_cast<int>(slot(std::max(r.vars[a], r.vars[c]), std::min(r.vars[a], r.vars[c]))));
