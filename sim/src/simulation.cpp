@@ -10,7 +10,10 @@
 #include <cassert>
 #include <cmath>
 #include <deque>
+#include <cstring>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "capbench/worlds/error.hpp"
@@ -35,6 +38,40 @@ bool adjust_internal_edges(btManifoldPoint& cp, const btCollisionObjectWrapper* 
   btAdjustInternalEdgeContacts(cp, w1, w0, part1, index1);
   btAdjustInternalEdgeContacts(cp, w0, w1, part0, index0);
   return true;
+}
+
+// The terrain shape's internal-edge map, shared by every Simulation of this process on
+// the same terrain. btGenerateInternalEdgeInfo runs a neighbour query for every
+// triangle of the world (about a tenth of a 3.5 s hilliness episode), and its result
+// depends on the shape alone: the heights Bullet reads, the grid and the scaling. Bullet
+// only reads the map afterwards (btAdjustInternalEdgeContacts looks triangles up), so
+// threads may share one. The last few terrains are kept, matched on exact bits.
+std::shared_ptr<btTriangleInfoMap> shared_edge_info(btHeightfieldTerrainShape& shape, const std::vector<float>& heights,
+                                                    int nx, int ny, float half, float scale) {
+  struct Entry {
+    int nx, ny;
+    float half, scale;
+    std::vector<float> heights;
+    std::shared_ptr<btTriangleInfoMap> map;
+  };
+  static std::mutex mutex;
+  static std::deque<Entry> cache;
+  constexpr std::size_t kKept = 4;
+  const auto same_bits = [](float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const Entry& e : cache) {
+    if (e.nx == nx && e.ny == ny && same_bits(e.half, half) && same_bits(e.scale, scale) &&
+        e.heights.size() == heights.size() &&
+        std::memcmp(e.heights.data(), heights.data(), heights.size() * sizeof(float)) == 0) {
+      shape.setTriangleInfoMap(e.map.get());
+      return e.map;
+    }
+  }
+  auto map = std::make_shared<btTriangleInfoMap>();
+  btGenerateInternalEdgeInfo(&shape, map.get());  // also installs it in the shape
+  cache.push_back(Entry{nx, ny, half, scale, heights, map});
+  if (cache.size() > kKept) cache.pop_front();
+  return map;
 }
 
 btVector3 bt(double x, double y, double z) {
@@ -101,7 +138,7 @@ struct Simulation::Impl {
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
   std::unique_ptr<btDiscreteDynamicsWorld> dworld;
   std::unique_ptr<btHeightfieldTerrainShape> terrain_shape;
-  std::unique_ptr<btTriangleInfoMap> edge_info;
+  std::shared_ptr<btTriangleInfoMap> edge_info;  // shared_edge_info(): read-only, shared
   std::unique_ptr<btRigidBody> terrain_body;
   std::vector<std::unique_ptr<btCylinderShapeZ>> tree_shapes;
   std::vector<std::unique_ptr<btRigidBody>> tree_bodies;
@@ -238,8 +275,8 @@ void Simulation::Impl::build_terrain() {
   terrain_shape = std::make_unique<btHeightfieldTerrainShape>(g.nx, g.ny, heights.data(), static_cast<btScalar>(-half),
                                                               static_cast<btScalar>(half), 2, false);
   terrain_shape->setLocalScaling(bt(g.resolution, g.resolution, 1.0));
-  edge_info = std::make_unique<btTriangleInfoMap>();
-  btGenerateInternalEdgeInfo(terrain_shape.get(), edge_info.get());
+  edge_info = shared_edge_info(*terrain_shape, heights, g.nx, g.ny, static_cast<float>(half),
+                               static_cast<float>(g.resolution));
   btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, terrain_shape.get());
   info.m_friction = static_cast<btScalar>(robot.sim.friction);
   terrain_body = std::make_unique<btRigidBody>(info);
