@@ -31,6 +31,7 @@ std::vector<std::pair<std::string, Field>> fields(CapConfig& c) {
                      {"none_penalty", &c.none_penalty},
                      {"tip_margin", &c.tip_margin},
                      {"w_tilt_excess", &c.w_tilt_excess},
+                     {"w_segment_rise", &c.w_segment_rise},
                      {"goal_margin", &c.goal_margin},
                      {"segment_terms", &c.segment_terms},
                      {"variogram_range_cells", &c.gnf.variogram_range_cells},
@@ -90,6 +91,39 @@ bool SegmentTiltExcessCost::Evaluate(double const* const* p, double* r, double**
   return true;
 }
 
+const PoseHeights::Point& PoseHeights::at(std::size_t k, double x, double y) const {
+  Point& p = p_[k];
+  if (!(p.valid && p.x == x && p.y == y)) {
+    const GroundNormalField::Sample s = field_.at(x, y);
+    p = Point{true, x, y, s.z, -s.normal.x() / s.normal.z(), -s.normal.y() / s.normal.z()};
+  }
+  return p;
+}
+
+bool SegmentRiseCost::Evaluate(double const* const* p, double* r, double** jac) const {
+  const double *a = p[0], *b = p[1];
+  const PoseHeights::Point& ha = h_.at(k_, a[0], a[1]);
+  const PoseHeights::Point& hb = h_.at(k_ + 1, b[0], b[1]);
+  const double dx = b[0] - a[0], dy = b[1] - a[1], dz = hb.z - ha.z;
+  const double len = std::sqrt(dx * dx + dy * dy + 1e-12);
+  const double u = std::abs(dz) / len;
+  const double e = std::atan(u) - xi_none_;
+  r[0] = e > 0.0 ? s_ * e : 0.0;
+  if (!jac) return true;
+  for (int i = 0; i < 2; ++i)
+    if (jac[i]) jac[i][0] = jac[i][1] = jac[i][2] = 0.0;
+  if (e <= 0.0) return true;
+  // d beta = (sign(dz) d dz / len - |dz| d len / len^2) / (1 + u^2).
+  const double k = s_ / ((1.0 + u * u) * len), sg = dz >= 0.0 ? 1.0 : -1.0;
+  const double dl[2] = {dx / len, dy / len};  // d len / d b.xy = -d len / d a.xy
+  const double ga[2] = {ha.dzdx, ha.dzdy}, gb[2] = {hb.dzdx, hb.dzdy};
+  for (int c = 0; c < 2; ++c) {
+    if (jac[0]) jac[0][c] = k * (-sg * ga[c] + u * dl[c]);
+    if (jac[1]) jac[1][c] = k * (sg * gb[c] - u * dl[c]);
+  }
+  return true;
+}
+
 namespace {
 
 // CAP's extension of the TEB core: f_theta per free pose, theta_c refreshed from the
@@ -101,9 +135,12 @@ class CapsizeHook final : public TebTermHook {
         model_(m),
         cfg_(c),
         xi_none_(none_tilt(m, c.tip_margin)),
-        s_excess_(std::sqrt(c.w_capsize * c.w_tilt_excess)) {}
+        s_excess_(std::sqrt(c.w_capsize * c.w_tilt_excess)),
+        s_rise_(std::sqrt(c.w_capsize * c.w_segment_rise)),
+        heights_(f) {}
 
   void prepare(const Band& band) override {
+    heights_.resize(band.size());
     theta_c_.assign(band.size(), 0.0);
     kind_.assign(band.size(), 0);
     for (std::size_t k = 0; k < band.size(); ++k) {
@@ -112,6 +149,20 @@ class CapsizeHook final : public TebTermHook {
     }
     seg_theta_c_.assign(band.size() > 0 ? band.size() - 1 : 0, 0.0);
     seg_kind_.assign(seg_theta_c_.size(), 0);
+    seg_rise_.assign(seg_theta_c_.size(), 0);
+    if (s_rise_ > 0.0) {
+      // The rise term goes to the segments that already rise within tip_margin of the
+      // limit: LM moves poses a few decimetres per outer iteration, and a gentle
+      // segment does not become a tunnel in one (the term is zero below the limit, so
+      // this only saves its evaluations).
+      for (std::size_t k = 0; k + 1 < band.size(); ++k) {
+        const auto& a = band.poses[k];
+        const auto& b = band.poses[k + 1];
+        const double dz = heights_.at(k + 1, b[0], b[1]).z - heights_.at(k, a[0], a[1]).z;
+        // (A zero-length segment gives atan(0 / 0) = NaN: not registered.)
+        seg_rise_[k] = std::atan(std::abs(dz) / std::hypot(b[0] - a[0], b[1] - a[1])) > xi_none_ - cfg_.tip_margin;
+      }
+    }
     if (!cfg_.segment_terms) return;
     for (std::size_t k = 0; k + 1 < band.size(); ++k) {
       const auto& a = band.poses[k];
@@ -135,6 +186,8 @@ class CapsizeHook final : public TebTermHook {
     for (std::size_t k = 0; k < seg_kind_.size(); ++k) {
       const bool free_a = k >= first && k <= last, free_b = k + 1 >= first && k + 1 <= last;
       if (!free_a && !free_b) continue;
+      if (seg_rise_[k])
+        sink.add(new SegmentRiseCost(heights_, k, xi_none_, s_rise_), {band.poses[k].data(), band.poses[k + 1].data()});
       if (seg_kind_[k] == 2 && s_excess_ > 0.0)
         sink.add(new SegmentTiltExcessCost(field_, xi_none_, s_excess_),
                  {band.poses[k].data(), band.poses[k + 1].data()});
@@ -157,11 +210,13 @@ class CapsizeHook final : public TebTermHook {
   const GroundNormalField& field_;
   const RobotModel& model_;
   const CapConfig& cfg_;
-  double xi_none_, s_excess_;
+  double xi_none_, s_excess_, s_rise_;
+  PoseHeights heights_;
   std::vector<double> theta_c_;
   std::vector<int> kind_;
   std::vector<double> seg_theta_c_;  // per segment k -> k+1, at its midpoint
   std::vector<int> seg_kind_;
+  std::vector<char> seg_rise_;  // segments near the rise limit at prepare(): get the rise term
 };
 
 }  // namespace
@@ -187,6 +242,7 @@ void CapConfig::validate() const {
   nonneg("none_penalty", none_penalty);
   nonneg("goal_margin", goal_margin);
   nonneg("w_tilt_excess", w_tilt_excess);
+  nonneg("w_segment_rise", w_segment_rise);
   if (segment_terms != 0 && segment_terms != 1)
     throw InputError("<config>", "cap.segment_terms", std::to_string(segment_terms) + ": must be 0 or 1");
   if (!(tip_margin >= 0.0 && tip_margin <= 0.5)) {
@@ -238,6 +294,12 @@ CapConfig CapConfig::from_yaml(const YamlReader& r) {
     throw InputError(r.file(), e.field(), e.rule(), r.line());
   }
   return c;
+}
+
+TebConfig cap_teb_defaults() {
+  TebConfig t;
+  t.band_lm = 1;
+  return t;
 }
 
 double none_tilt(const RobotModel& m, double tip_margin) {

@@ -117,12 +117,12 @@ void replan_cycle(benchmark::State& state, const capbench::CapConfig& cfg) {
 void BM_CapReplanCycle(benchmark::State& state) { replan_cycle(state, capbench::CapConfig{}); }
 BENCHMARK(BM_CapReplanCycle)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
-// The same cycle with the opt-in BandLm solver (cap.band_lm = 1).
-void BM_CapReplanCycleBandLm(benchmark::State& state) {
+// The same cycle with ceres::Solve instead of the default BandLm (cap.band_lm = 0).
+void BM_CapReplanCycleCeres(benchmark::State& state) {
   capbench::CapConfig cfg;
-  cfg.teb.band_lm = 1;
+  cfg.teb.band_lm = 0;
   replan_cycle(state, cfg);
 }
-BENCHMARK(BM_CapReplanCycleBandLm)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_CapReplanCycleCeres)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace

@@ -216,7 +216,7 @@ TEST(CapConfig, SetValidatesAndNamesTheField) {
   EXPECT_EQ(field_of("outer_iterations", "2.5"), "cap.outer_iterations");
   EXPECT_EQ(field_of("no_such_key", "1"), "cap.no_such_key");
   EXPECT_EQ(field_of("w_obstacle", "-3"), "cap.w_obstacle");
-  EXPECT_EQ(CapConfig::keys().size(), 34u);
+  EXPECT_EQ(CapConfig::keys().size(), 35u);
 }
 
 // teb.band_lm = 1 (BandLm instead of ceres::Solve): the same terms and step rule on a

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "capbench/planners/cap_planner.hpp"
@@ -162,6 +163,67 @@ TEST(SegmentCapsizeTerm, PullsTheMeanHeadingTowardThetaCAndAgreesWithFiniteDiffe
         return cost.Evaluate(p, res, jx ? j : nullptr);
       },
       a, b, 2, 1e-6);
+}
+
+double rise_residual(const SegmentRiseCost& cost, const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  const double* p[2] = {a.data(), b.data()};
+  double r = -1;
+  EXPECT_TRUE(cost.Evaluate(p, &r, nullptr));
+  return r;
+}
+
+TEST(SegmentRiseCost, PenalisesOnlySegmentsThatRiseFasterThanAnyTraversablePose) {
+  // A 40 deg plane rising towards +x; the limit 30 deg.
+  const TerrainMap map = testing::plane_map(40.0 * kDeg, 0.0, -3, -3, 6, 6);
+  const GroundNormalField field(map);
+  PoseHeights heights(field);
+  heights.resize(2);
+  const double xi_none = 30.0 * kDeg;
+  const SegmentRiseCost cost(heights, 0, xi_none, 2.0);
+  // Up the fall line: pitch 40 deg, 10 deg too much; down it the same.
+  EXPECT_NEAR(rise_residual(cost, {-0.5, 0.2, 0.0}, {0.5, 0.2, 0.0}), 2.0 * 10.0 * kDeg, 1e-9);
+  EXPECT_NEAR(rise_residual(cost, {0.5, 0.2, 0.0}, {-0.5, 0.2, 0.0}), 2.0 * 10.0 * kDeg, 1e-9);
+  // Along the contour: no rise.
+  EXPECT_EQ(rise_residual(cost, {0.1, -0.5, 0.0}, {0.1, 0.5, 0.0}), 0.0);
+  // Diagonally at 50 deg from the fall line: pitch atan(tan 40 cos 50) = 28.3 deg, allowed.
+  const double c = std::cos(50.0 * kDeg), s = std::sin(50.0 * kDeg);
+  EXPECT_EQ(rise_residual(cost, {0.0, 0.0, 0.0}, {c, s, 0.0}), 0.0);
+  // At 30 deg from it: 36.0 deg.
+  const double c2 = std::cos(30.0 * kDeg), s2 = std::sin(30.0 * kDeg);
+  EXPECT_NEAR(rise_residual(cost, {0.0, 0.0, 0.0}, {c2, s2, 0.0}),
+              2.0 * (std::atan(std::tan(40.0 * kDeg) * c2) - xi_none), 1e-9);
+}
+
+TEST(SegmentRiseCost, JacobianAgreesWithFiniteDifferencesOnCurvedGround) {
+  // On the bowl the Jacobian's slope (from the Kriged normal) and the derivative of
+  // the Kriged height differ by the field's smoothing only.
+  const TerrainMap map = bowl(0.3);
+  const GroundNormalField field(map);
+  PoseHeights heights(field);
+  heights.resize(2);
+  const SegmentRiseCost cost(heights, 0, 20.0 * kDeg, 3.0);
+  for (const auto& [a, b] : std::vector<std::pair<std::array<double, 3>, std::array<double, 3>>>{
+           {{0.43, 0.12, 0.1}, {1.64, 0.57, 0.2}},
+           {{-2.21, 1.33, 0.0}, {-1.12, 0.81, 1.0}},
+           {{0.27, -2.58, 0.0}, {0.36, -1.37, -0.4}}}) {
+    ASSERT_GT(rise_residual(cost, a, b), 0.0);
+    expect_two_pose_jacobian(
+        [&](const double* x, const double* y, double* r, double* jx, double* jy) {
+          const double* p[2] = {x, y};
+          double* j[2] = {jx, jy};
+          return cost.Evaluate(p, r, jx ? j : nullptr);
+        },
+        a, b, 1, 0.05);
+  }
+}
+
+TEST(CapConfig, SegmentRiseWeightIsValidated) {
+  CapConfig c;
+  c.set("w_segment_rise", "30");
+  EXPECT_EQ(c.w_segment_rise, 30.0);
+  EXPECT_THROW(c.set("w_segment_rise", "-1"), InputError);
+  EXPECT_THROW(c.set("w_segment_rise", "nan"), InputError);
+  EXPECT_EQ(c.w_segment_rise, 30.0);
 }
 
 TEST(CapConfig, SegmentTermsIsAValidatedSwitch) {

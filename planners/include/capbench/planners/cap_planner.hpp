@@ -20,8 +20,12 @@ namespace capbench {
 
 class YamlReader;
 
+// CAP's TEB settings: TebConfig's defaults, solved by BandLm (cap.band_lm = 1; see
+// band_lm.hpp, and the README for the measurements behind the choice).
+TebConfig cap_teb_defaults();
+
 struct CapConfig {
-  TebConfig teb;                 // keys without prefix: cap.dt_ref, cap.v_max, ...
+  TebConfig teb = cap_teb_defaults();  // keys without prefix: cap.dt_ref, cap.v_max, ...
   GroundNormalFieldConfig gnf;   // cap.variogram_range_cells
   // gamma_Theta of Eq. 19 [1/rad^2]. Chosen on the 37 deg plane test: 1 made every pose
   // traversable there; 3-30 left 2-7 % of the poses outside (see the report).
@@ -40,6 +44,12 @@ struct CapConfig {
   // penalises the tilt beyond the none-traversable limit, (xi - xi_none)^2, so that
   // poses slide off the faces. 0 switches it off.
   double w_tilt_excess = 100.0;
+  // [1/rad^2] the segment rise term (an addition to the paper, scaled by w_capsize like
+  // f_theta): (beta - xi_none)^2 where a segment's pitch beta exceeds what any
+  // traversable pose can have (SegmentRiseCost in cap_terms.hpp); given, each outer
+  // iteration, to the segments that rise within tip_margin of that limit. 0 switches it
+  // off. The default is w_tilt_excess's: the same excess, measured along the segment.
+  double w_segment_rise = 100.0;
   // 1: f_theta and the tilt-excess term also at the midpoint of every segment (see
   // cap_terms.hpp: without them a segment can cross a steep patch between two poses);
   // 0 (default): at the poses only, as the paper writes Eq. 19. On hilliness's default

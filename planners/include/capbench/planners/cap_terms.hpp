@@ -3,6 +3,9 @@
 // teb_terms::CapsizeTerm). Includes Ceres: for the planner's sources and its tests.
 #include <ceres/sized_cost_function.h>
 
+#include <cstddef>
+#include <vector>
+
 #include "capbench/planners/ground_normal_field.hpp"
 #include "capbench/planners/teb_terms.hpp"
 
@@ -40,6 +43,46 @@ class SegmentTiltExcessCost final : public ceres::SizedCostFunction<1, 3, 3> {
 
  private:
   TiltExcessCost point_;
+};
+
+// Kriged height and slope of the band's poses, each computed once per position: a
+// pose serves its two segments' rise terms, and LM evaluates each accepted point more
+// than once. Not thread-safe (as TiltExcessCost's memo: the solvers evaluate serially).
+class PoseHeights {
+ public:
+  struct Point {
+    bool valid = false;
+    double x = 0, y = 0;
+    double z = 0, dzdx = 0, dzdy = 0;  // the slope from the Kriged normal: -n.xy / n.z
+  };
+  explicit PoseHeights(const GroundNormalField& field) : field_(field) {}
+  void resize(std::size_t poses) { p_.assign(poses, Point{}); }
+  const Point& at(std::size_t k, double x, double y) const;
+
+ private:
+  const GroundNormalField& field_;
+  mutable std::vector<Point> p_;
+};
+
+// Segment rise of segment k -> k+1: s * max(0, beta - xi_none) with
+// beta = atan(|z(b) - z(a)| / |b - a|), the pitch of the robot driving the straight
+// segment. No traversable pose pitches more than xi_none (the tilt above which no
+// heading is traversable), so a segment that rises faster crosses ground that the pose
+// terms never see: LM's way past a steep face, leaving poses on both sides of it
+// ("tunnelling", seen on hilliness's west face: 1.6 m segments rising 1.4 m). The
+// Jacobian takes the height's gradient from the Kriged normal at each end (the same
+// field query as the height), not from differentiating the Kriged height itself: the
+// two agree to the field's smoothing (see the test).
+class SegmentRiseCost final : public ceres::SizedCostFunction<1, 3, 3> {
+ public:
+  SegmentRiseCost(const PoseHeights& heights, std::size_t k, double xi_none, double s)
+      : h_(heights), k_(k), xi_none_(xi_none), s_(s) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  const PoseHeights& h_;
+  std::size_t k_;
+  double xi_none_, s_;
 };
 
 // f_theta at the midpoint: sqrt(w) * wrap(mean heading - theta_c), theta_c of the

@@ -61,10 +61,11 @@ struct TebConfig {
   // Replan from scratch (LineToGoal) when the goal moved more than this [m].
   double goal_jump = 1.0;
   // 0: ceres::Solve (trust-region LM, SPARSE_NORMAL_CHOLESKY, its bounded line search
-  // for the dt >= 0.01 s bound). 1: BandLm, the same step rule about 2.1x faster per
-  // CAP replanning cycle. Opt-in: on 90 CAP episodes of Table I's design it reached
-  // the goal 49 times against Ceres' 53 (within the noise of 90 chaotic runs, but never
-  // ahead), and the unjittered default episode tips over with it where Ceres reaches.
+  // for the dt >= 0.01 s bound). 1: BandLm, the same step rule about 2x faster per
+  // CAP replanning cycle. TebConfig's default is 0 (the TEB and Uneven-like baselines);
+  // CAP's is 1 (cap_teb_defaults() in cap_planner.hpp): with its segment rise term, on
+  // 90 CAP episodes of Table I's design BandLm reached the goal 57 times against 53 for
+  // Ceres without the term (within the noise of 90 chaotic runs, sd about 4.7).
   int band_lm = 0;
 
   // InputError("<config>", prefix + "." + field, rule) for a bad value.
