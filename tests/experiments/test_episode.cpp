@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -127,6 +128,8 @@ TEST(Episode, FlatGroundGoalTenMetresAheadWithCap) {
   // 10 m at v_max = 0.8 m/s plus an acceleration and a braking ramp at a_max = 0.5
   // m/s^2 (each costs v_max / (2 a_max) = 0.8 s over cruising).
   const double nominal = 10.0 / 0.8 + 2 * 0.8 / (2 * 0.5);
+  std::printf("flat episode: T %.3f s (nominal %.3f), Upsilon %.4f rad, path %.3f m\n", *r.time_to_goal, nominal,
+              r.upsilon, r.path_length);
   EXPECT_NEAR(*r.time_to_goal, nominal, 0.2 * nominal);
   EXPECT_LT(r.upsilon, 0.02);
   EXPECT_NEAR(r.path_length, 9.7, 0.5);
