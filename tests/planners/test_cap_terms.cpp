@@ -114,6 +114,18 @@ void expect_two_pose_jacobian(const F& eval, const std::array<double, 3>& a, con
   }
 }
 
+// expect_two_pose_jacobian for a cost function of two pose blocks.
+void expect_cost_jacobian(const ceres::CostFunction& cost, const std::array<double, 3>& a,
+                          const std::array<double, 3>& b, int nres, double tol) {
+  expect_two_pose_jacobian(
+      [&](const double* x, const double* y, double* r, double* jx, double* jy) {
+        const double* p[2] = {x, y};
+        double* j[2] = {jx, jy};
+        return cost.Evaluate(p, r, jx ? j : nullptr);
+      },
+      a, b, nres, tol);
+}
+
 TEST(SegmentTiltExcessCost, IsThePointTermAtTheMidpointWithHalfItsGradientPerPose) {
   const TerrainMap map = bowl(0.3);
   const GroundNormalField field(map);
@@ -134,13 +146,7 @@ TEST(SegmentTiltExcessCost, IsThePointTermAtTheMidpointWithHalfItsGradientPerPos
   const double* pz[2] = {c.data(), d.data()};
   ASSERT_TRUE(seg.Evaluate(pz, &rs, nullptr));
   EXPECT_EQ(rs, 0.0);
-  expect_two_pose_jacobian(
-      [&](const double* x, const double* y, double* r, double* jx, double* jy) {
-        const double* p[2] = {x, y};
-        double* j[2] = {jx, jy};
-        return seg.Evaluate(p, r, jx ? j : nullptr);
-      },
-      a, b, 1, 0.05);
+  expect_cost_jacobian(seg, a, b, 1, 0.05);
 }
 
 TEST(SegmentCapsizeTerm, PullsTheMeanHeadingTowardThetaCAndAgreesWithFiniteDifferences) {
@@ -156,13 +162,7 @@ TEST(SegmentCapsizeTerm, PullsTheMeanHeadingTowardThetaCAndAgreesWithFiniteDiffe
   ASSERT_TRUE(seam(c.data(), d.data(), r));
   EXPECT_NEAR(std::abs(r[0]), 0.0, 1e-9);
   ceres::AutoDiffCostFunction<SegmentCapsizeTerm, 2, 3, 3> cost(new SegmentCapsizeTerm{2.0, 0.5, 0.7});
-  expect_two_pose_jacobian(
-      [&](const double* x, const double* y, double* res, double* jx, double* jy) {
-        const double* p[2] = {x, y};
-        double* j[2] = {jx, jy};
-        return cost.Evaluate(p, res, jx ? j : nullptr);
-      },
-      a, b, 2, 1e-6);
+  expect_cost_jacobian(cost, a, b, 2, 1e-6);
 }
 
 double rise_residual(const SegmentRiseCost& cost, const std::array<double, 3>& a, const std::array<double, 3>& b) {
@@ -207,13 +207,7 @@ TEST(SegmentRiseCost, JacobianAgreesWithFiniteDifferencesOnCurvedGround) {
            {{-2.21, 1.33, 0.0}, {-1.12, 0.81, 1.0}},
            {{0.27, -2.58, 0.0}, {0.36, -1.37, -0.4}}}) {
     ASSERT_GT(rise_residual(cost, a, b), 0.0);
-    expect_two_pose_jacobian(
-        [&](const double* x, const double* y, double* r, double* jx, double* jy) {
-          const double* p[2] = {x, y};
-          double* j[2] = {jx, jy};
-          return cost.Evaluate(p, r, jx ? j : nullptr);
-        },
-        a, b, 1, 0.05);
+    expect_cost_jacobian(cost, a, b, 1, 0.05);
   }
 }
 
