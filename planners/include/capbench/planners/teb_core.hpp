@@ -1,7 +1,7 @@
 #pragma once
-// A timed elastic band (Roesmann et al.) solved by Levenberg-Marquardt in Ceres: the
-// core shared by CAP and the TEB baseline (CAP = this core + terrain terms added
-// through TebTermHook).
+// A timed elastic band (Roesmann et al.) solved by Levenberg-Marquardt (ceres::Solve,
+// or BandLm with band_lm = 1: CAP's default): the core shared by CAP and the TEB
+// baseline (CAP = this core + terrain terms added through TebTermHook).
 //
 // The band is poses s_1..s_n (x, y, yaw) and time gaps dT_1..dT_{n-1}. Every term is a
 // weighted squared penalty (soft constraint): total time, non-holonomic kinematics
