@@ -15,8 +15,8 @@
 //     max_num_iterations does; function tolerance 1e-6, parameter tolerance 1e-8.
 // It is not a copy of Ceres' code, and plans differ from Ceres' at rounding level
 // (which the closed loop amplifies), not in kind: on 90 CAP episodes of Table I's
-// design (30 repetitions per global source) BandLm reached 49 and Ceres 53 (before
-// CAP's segment rise term; with it, BandLm 57).
+// design (30 repetitions per global source) BandLm reached 49 and Ceres 53 before
+// CAP's segment rise term, 57 and 66 with it (see teb_core.hpp and the README).
 //
 // Terms are ceres::CostFunction objects (the same analytic, AutoDiff and NumericDiff
 // terms Ceres gets); parameters are evaluated in place, where the caller keeps them.

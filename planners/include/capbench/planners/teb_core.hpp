@@ -63,9 +63,9 @@ struct TebConfig {
   // 0: ceres::Solve (trust-region LM, SPARSE_NORMAL_CHOLESKY, its bounded line search
   // for the dt >= 0.01 s bound). 1: BandLm, the same step rule about 2x faster per
   // CAP replanning cycle. TebConfig's default is 0 (the TEB and Uneven-like baselines);
-  // CAP's is 1 (cap_teb_defaults() in cap_planner.hpp): with its segment rise term, on
-  // 90 CAP episodes of Table I's design BandLm reached the goal 57 times against 53 for
-  // Ceres without the term (within the noise of 90 chaotic runs, sd about 4.7).
+  // CAP's is 1 (cap_teb_defaults() in cap_planner.hpp), for its speed: with CAP's
+  // segment rise term, on 180 CAP episodes of Table I's design BandLm reached the goal
+  // 106 times and Ceres 120 (about 1.5 sd of chaotic runs: not established either way).
   int band_lm = 0;
 
   // InputError("<config>", prefix + "." + field, rule) for a bad value.
