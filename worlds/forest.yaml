@@ -4,6 +4,8 @@
 name: forest
 description: undulating forest floor with trees and steep mounds
 robot: robots/scout2.yaml
+# Tyre-ground friction, rubber on soil: 0.5-0.65 (docs/scout2-facts.md, section 3).
+ground: {mu_longitudinal: 0.6, mu_lateral: 0.6}
 terrain:
   generator: forest
   size: [30, 30]

@@ -6,6 +6,8 @@
 name: hilliness
 description: rolling hills with a steep-faced hill whose top is the goal
 robot: robots/scout2.yaml
+# Tyre-ground friction, rubber on soil: 0.5-0.65 (docs/scout2-facts.md, section 3).
+ground: {mu_longitudinal: 0.6, mu_lateral: 0.6}
 terrain:
   generator: hilliness
   size: [40, 40]

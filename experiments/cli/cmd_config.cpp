@@ -45,6 +45,7 @@ std::vector<Group> groups() {
   UnevenConfig uneven;
   HybridAStarConfig hybrid_astar;
   PfRrtConfig pf_rrt;
+  GroundContact ground;
   const auto all = settings::rows(settings::of(episode), "");
   const std::string set = "keys of an experiment's `settings` and of `--set`";
   const auto planner = [](const std::string& name) {
@@ -56,6 +57,8 @@ std::vector<Group> groups() {
   return {{"episode", set, rows_with_prefix(all, "episode.")},
           {"sim", set, rows_with_prefix(all, "sim.")},
           {"mpc", set, rows_with_prefix(all, "mpc.")},
+          {"ground", "keys of a world file's `ground`, of an experiment's `settings` and of `--set`",
+           settings::rows(settings::of(ground), "ground.")},
           {"variation", "keys of an experiment's `variation`", settings::rows(settings::of(variation), "variation.")},
           {"robot", "keys of a robot file, worlds/robots/*.yaml", settings::rows(settings::of(robot), "")},
           {"cap", planner("cap"), settings::rows(settings::of(cap), "cap.")},
@@ -140,7 +143,7 @@ void add_config_command(CLI::App& app) {
   auto a = std::make_shared<ListArgs>();
   CLI::App* list = config->add_subcommand("list", "Every setting: key, type, default, range, description");
   list->add_option("GROUP", a->group,
-                   "episode, sim, mpc, variation, robot, cap, teb, putn, uneven, hybrid_astar or pf_rrt (default: all)");
+                   "episode, sim, mpc, ground, variation, robot, cap, teb, putn, uneven, hybrid_astar or pf_rrt (default: all)");
   list->add_option("--format", a->format, "text, md or json")->capture_default_str();
   list->callback([a] { list_command(*a); });
 }

@@ -70,6 +70,13 @@ EpisodeTask task_of(const EpisodeArgs& a, const World& world) {
   return task;
 }
 
+// "--set KEY=VALUE" split at its '='.
+std::pair<std::string, std::string> key_value_of(const std::string& s) {
+  const auto eq = s.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError("<cli>", "--set", "'" + excerpt(s) + "': expected KEY=VALUE");
+  return {s.substr(0, eq), s.substr(eq + 1)};
+}
+
 // The job of an episode given on the command line. Every input is checked here, so
 // that bad input is exit 2 before anything runs (the job itself turns failures into
 // statuses).
@@ -79,9 +86,8 @@ EpisodeJob job_of(const EpisodeArgs& a, const World& world, const RobotSpec& rob
   job.robot = &robot;
   job.task = task_of(a, world);
   for (const auto& s : a.settings) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) throw InputError("<cli>", "--set", "'" + excerpt(s) + "': expected KEY=VALUE");
-    const std::string key = s.substr(0, eq), value = s.substr(eq + 1);
+    const auto [key, value] = key_value_of(s);
+    if (key.rfind("ground.", 0) == 0) continue;  // run_episode_command applied it to the world
     if (!apply_episode_setting(job.config, key, value)) job.planner_set.emplace_back(key, value);
   }
   if (a.timeout) job.config.timeout_s = *a.timeout;
@@ -129,7 +135,15 @@ void run_episode_command(const EpisodeArgs& a, const CLI::App& cmd) {
 
   std::optional<EpisodeRecord> record;
   if (!a.replay.empty()) record = read_episode_record(a.replay, a.world);
-  const World world = load_world(record ? record->world_file : a.world);
+  World world = load_world(record ? record->world_file : a.world);
+  if (record) {
+    world.contact = record->ground;
+  } else {
+    for (const auto& s : a.settings) {
+      const auto [key, value] = key_value_of(s);
+      apply_ground_setting(world.contact, key, value);
+    }
+  }
   const RobotSpec robot = record ? record->robot : load_robot(world.robot_file);
   EpisodeJob job = record ? replay_job(*record, world) : job_of(a, world, robot);
   job.robot = &robot;

@@ -55,6 +55,8 @@ EpisodeStatus from_sim(SimStatus s) {
   switch (s) {
     case SimStatus::kTippedOver: return EpisodeStatus::kTippedOver;
     case SimStatus::kCollision: return EpisodeStatus::kCollision;
+    case SimStatus::kTerrainCollision: return EpisodeStatus::kTerrainCollision;
+    case SimStatus::kHighCentred: return EpisodeStatus::kHighCentred;
     case SimStatus::kStuck: return EpisodeStatus::kStuck;
     case SimStatus::kOutOfMap: return EpisodeStatus::kOutOfMap;
     case SimStatus::kNumericalFailure: return EpisodeStatus::kNumericalFailure;
@@ -82,6 +84,8 @@ std::string to_string(EpisodeStatus s) {
     case EpisodeStatus::kReached: return "reached";
     case EpisodeStatus::kTippedOver: return "tipped_over";
     case EpisodeStatus::kCollision: return "collision";
+    case EpisodeStatus::kTerrainCollision: return "terrain_collision";
+    case EpisodeStatus::kHighCentred: return "high_centred";
     case EpisodeStatus::kStuck: return "stuck";
     case EpisodeStatus::kOutOfMap: return "out_of_map";
     case EpisodeStatus::kTimeout: return "timeout";

@@ -104,7 +104,7 @@ EpisodeOutcome run_episode_job(const EpisodeJob& job) {
     }
   }
 
-  o.summary = episode_summary(o.result, task, job.config, robot, p);
+  o.summary = episode_summary(o.result, task, job.config, job.world->contact, robot, p);
   if (o.own_status) {
     o.summary["status"] = *o.own_status;
     o.summary["success"] = false;
@@ -206,6 +206,10 @@ EpisodeRecord read_episode_record(const std::string& summary_path, const std::st
   const YamlReader cr = as_yaml(c, f, "config");
   settings::read_yaml(cr, settings::of(r.config));
   r.config.validate(f);
+  if (!c.contains("ground"))
+    throw InputError(f, "config.ground", "missing: recorded before the ground's friction was (replay needs it)");
+  if (!c["ground"].is_object()) throw InputError(f, "config.ground", "is not an object");
+  settings::read_yaml(cr, [&r](settings::Visitor& v) { v.group("ground", settings::of(r.ground)); });
   nlohmann::json robot = member(c, "robot", f, "config.");
   if (!robot.is_object()) throw InputError(f, "config.robot", "is not an object");
   if (robot.contains("file") && robot["file"].is_string()) r.robot_file = robot["file"].get<std::string>();

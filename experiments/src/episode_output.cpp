@@ -102,7 +102,8 @@ nlohmann::ordered_json to_json(const EpisodeConfig& c) { return settings::to_jso
 nlohmann::ordered_json to_json(const RobotSpec& r) { return settings::to_json(settings::of(r)); }
 
 nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask& task, const EpisodeConfig& cfg,
-                                       const RobotSpec& robot, const EpisodeProvenance& p) {
+                                       const GroundContact& ground, const RobotSpec& robot,
+                                       const EpisodeProvenance& p) {
   nlohmann::ordered_json j;
   j["status"] = to_string(r.status);
   j["success"] = r.success();
@@ -135,6 +136,7 @@ nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask
   j["metrics"] = m;
 
   nlohmann::ordered_json c = to_json(cfg);
+  c["ground"] = settings::to_json(settings::of(ground));
   nlohmann::ordered_json rj = {{"file", p.robot_file}, {"file_hash", p.robot_file_hash}};
   rj.update(to_json(robot));
   c["robot"] = rj;
@@ -264,7 +266,8 @@ void recorded_settings(const nlohmann::json& config, const std::string& prefix,
 
 std::optional<double> EpisodeLog::event_time() const {
   if (status == "reached") return time_to_goal ? *time_to_goal : end_time;
-  for (const char* s : {"tipped_over", "collision", "stuck", "out_of_map", "planner_failure", "numerical_failure"})
+  for (const char* s : {"tipped_over", "collision", "terrain_collision", "high_centred", "stuck", "out_of_map",
+                        "planner_failure", "numerical_failure"})
     if (status == s) return end_time;
   return std::nullopt;
 }

@@ -83,8 +83,11 @@ Experiment load_experiment(const std::string& path) {
     const std::string& k = kv.first;  // not a structured binding: clang 14 cannot capture those
     const std::string& val = kv.second;
     bool known = false;
-    as_file_error(r, "settings", [&] { known = apply_episode_setting(e.episode, k, val); });
-    if (!known) r.fail("settings", "'" + excerpt(k) + "': only episode.*, sim.* and mpc.* keys belong here (planner keys go under planners[].set)");
+    GroundContact probe;  // checked here, applied to each world below
+    as_file_error(r, "settings", [&] {
+      known = apply_episode_setting(e.episode, k, val) || apply_ground_setting(probe, k, val);
+    });
+    if (!known) r.fail("settings", "'" + excerpt(k) + "': only episode.*, sim.*, mpc.* and ground.* keys belong here (planner keys go under planners[].set)");
     if (k == "sim.seed" || k == "sim.map_noise_m" || k == "sim.imu_noise_rad")
       r.fail("settings", "'" + excerpt(k) + "' is set per repetition: use seed and variation instead");
   }
@@ -103,6 +106,7 @@ Experiment load_experiment(const std::string& path) {
     try {
       ew.world = load_world(ew.file);
       ew.robot = load_robot(ew.world.robot_file);
+      for (const auto& [k, val] : e.settings) apply_ground_setting(ew.world.contact, k, val);
     } catch (const InputError& err) {
       w.fail("file", "'" + ew.file + "': " + err.what());
     }
@@ -256,6 +260,7 @@ nlohmann::ordered_json world_json(const ExperimentWorld& w) {
             {"resolution", g.resolution},
             {"content_hash", hex16(terrain_content_hash(w.world.ground))}}},
           {"trees", trees},
+          {"ground", settings::to_json(settings::of(w.world.contact))},
           {"robot", to_json(w.robot)},
           {"tasks", tasks}};
 }

@@ -67,7 +67,7 @@ const std::vector<std::string>& episode_status_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> n;
     for (auto s : {EpisodeStatus::kReached, EpisodeStatus::kTippedOver, EpisodeStatus::kCollision,
-                   EpisodeStatus::kStuck, EpisodeStatus::kOutOfMap, EpisodeStatus::kTimeout,
+                   EpisodeStatus::kTerrainCollision, EpisodeStatus::kHighCentred, EpisodeStatus::kStuck, EpisodeStatus::kOutOfMap, EpisodeStatus::kTimeout,
                    EpisodeStatus::kPlannerFailure, EpisodeStatus::kNumericalFailure})
       n.push_back(to_string(s));
     for (const char* s : {kGlobalPlanFailed, kInvalidStart, kEpisodeError}) n.emplace_back(s);

@@ -15,6 +15,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <tuple>
 
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/rng.hpp"
@@ -95,6 +96,8 @@ std::string to_string(SimStatus s) {
     case SimStatus::kRunning: return "running";
     case SimStatus::kTippedOver: return "tipped_over";
     case SimStatus::kCollision: return "collision";
+    case SimStatus::kTerrainCollision: return "terrain_collision";
+    case SimStatus::kHighCentred: return "high_centred";
     case SimStatus::kStuck: return "stuck";
     case SimStatus::kOutOfMap: return "out_of_map";
     case SimStatus::kNumericalFailure: return "numerical_failure";
@@ -110,8 +113,12 @@ void SimConfig::fields(settings::Visitor& v) {
            {"deg", 0, 90, "tilt from level beyond which the robot has tipped over", true, true});
   // Durations within an hour (an episode's own limit), the local map at most 50 m at
   // cells of at least 1 cm: the map and its lattice are allocated from these.
+  v.number("tip_hold_s", tip_hold_s,
+           above("s", 0, 3600, "centre of mass beyond a tip edge, the other wheels lifted, this long = tipped over"));
   v.number("wheels_off_s", wheels_off_s,
-           above("s", 0, 3600, "both wheels of one side (or end) off the ground this long = tipped over"));
+           above("s", 0, 3600, "a side's or end's wheels off the ground this long, the body on the terrain = high-centred"));
+  v.number("terrain_contact_s", terrain_contact_s,
+           above("s", 0, 3600, "the body on the terrain this long with every side's wheels down = terrain collision"));
   v.number("stuck_window_s", stuck_window_s, above("s", 0, 3600, "window over which progress is measured"));
   v.number("stuck_progress_m", stuck_progress_m,
            closed("m", 0, 1000, "less planar progress than this over the window = stuck"));
@@ -137,6 +144,7 @@ struct Simulation::Impl {
   std::string world_file;
   Heightfield ground;
   std::vector<Tree> trees;
+  GroundContact contact;
   double dt = 0.0;
   // Bullet works in single precision, so it runs in a frame centred on the terrain's
   // bounding box: world = bullet + offset.
@@ -163,14 +171,14 @@ struct Simulation::Impl {
   // Drive state.
   double cmd_v = 0.0, cmd_w = 0.0;  // held command
   double ref_v = 0.0, ref_w = 0.0;  // after the acceleration limits
-  double yaw_trim = 0.0;            // [rad/s] gyro loop integral
   double wheel_left = 0.0, wheel_right = 0.0;  // [m/s] motor surface speeds
-  double turn_factor = 1.0;
 
   // Time and events.
   std::int64_t steps = 0;
   std::optional<SimEvent> event;
-  std::array<double, 4> pair_off_s{};  // left, right, front, rear pairs off the ground [s]
+  std::array<double, 4> pair_off_s{};  // left, right, front, rear pairs off the ground, the body on it [s]
+  double tip_s = 0.0;                  // [s] centre of mass beyond a tip edge, that edge's opposite wheels lifted
+  double touch_s = 0.0;                // [s] body on the terrain with every pair down
   struct Sample {
     double t, x, y, yaw;
   };
@@ -207,17 +215,17 @@ Simulation::Impl::Impl(const World& world, const RobotSpec& spec, const SimConfi
       world_file(world.file),
       ground(world.ground),
       trees(world.trees),
+      contact(world.contact),
       imu_rng(Rng::mix(config.seed, 0x494d55)),
       map_rng(Rng::mix(config.seed, 0x4d4150)) {
   cfg.validate();
+  contact.validate(world.file);
   if (ground.empty() || ground.nx() < 2 || ground.ny() < 2)
     throw InputError(world.file, "terrain", "the world has no ground heightfield");
   if (!std::isfinite(start.yaw)) throw InputError(world.file, "start", "yaw is not finite");
   check_start(start);
   dt = 1.0 / cfg.physics_hz;
   progress_stride = std::max<std::int64_t>(1, std::llround(0.05 / dt));
-  const double a = robot.wheelbase / 2, b = robot.track / 2;
-  turn_factor = robot.sim.turn_slip_factor > 0.0 ? robot.sim.turn_slip_factor : (a * a + b * b) / (b * b);
 
   collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher = std::make_unique<btCollisionDispatcher>(collision_config.get());
@@ -290,7 +298,9 @@ void Simulation::Impl::build_terrain() {
   edge_info = shared_edge_info(*terrain_shape, heights, g.nx, g.ny, static_cast<float>(half),
                                static_cast<float>(g.resolution));
   btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, terrain_shape.get());
-  info.m_friction = static_cast<btScalar>(robot.sim.friction);
+  // A body sliding on the ground: Bullet multiplies the two bodies' coefficients, and
+  // the chassis has 1, so this is the ground's (across the wheels, the lower one on soil).
+  info.m_friction = static_cast<btScalar>(std::min(contact.mu_longitudinal, contact.mu_lateral));
   terrain_body = std::make_unique<btRigidBody>(info);
   terrain_body->setCollisionFlags(terrain_body->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT |
                                   btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
@@ -376,7 +386,7 @@ void Simulation::Impl::build_robot(const Pose2& start) {
 
   btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), nullptr, chassis_shape.get(), inertia);
   info.m_startWorldTransform = pose;
-  info.m_friction = static_cast<btScalar>(p.friction);
+  info.m_friction = 1;
   chassis = std::make_unique<btRigidBody>(info);
   chassis->setActivationState(DISABLE_DEACTIVATION);
   chassis->setUserIndex(-2);
@@ -389,11 +399,14 @@ void Simulation::Impl::build_robot(const Pose2& start) {
   tuning.m_suspensionDamping = static_cast<btScalar>(p.suspension_damping);
   tuning.m_maxSuspensionTravelCm = static_cast<btScalar>(p.max_suspension_travel * 100.0);
   tuning.m_maxSuspensionForce = static_cast<btScalar>(mass * kGravity * 20.0);
-  tuning.m_frictionSlip = static_cast<btScalar>(p.friction);  // unused by our friction model
   TyreModel tyre;
-  tyre.mu = p.friction;
+  tyre.mu_long = contact.mu_longitudinal;
+  tyre.mu_lat = contact.mu_lateral;
   tyre.stick_length = p.friction_stick_length;
   tyre.damping_ratio = p.friction_damping_ratio;
+  tyre.relaxation_length = p.tyre_relaxation_length;
+  tyre.peak_force = p.wheel_peak_torque / robot.wheel_radius;
+  tyre.peak_power = p.wheel_peak_power;
   tyre.gravity = kGravity;
   vehicle = std::make_unique<SkidSteerVehicle>(tuning, chassis.get(), raycaster.get(), tyre);
   vehicle->setCoordinateSystem(1, 2, 0);  // right = y, up = z, forward = x
@@ -421,22 +434,11 @@ void Simulation::Impl::drive(double step) {
   const double dv = robot.max_accel * step, dw = robot.max_yaw_accel * step;
   ref_v += std::clamp(cmd_v - ref_v, -dv, dv);
   ref_w += std::clamp(cmd_w - ref_w, -dw, dw);
-  const btTransform& tr = chassis->getCenterOfMassTransform();
-  const double gyro_z = chassis->getAngularVelocity().dot(tr.getBasis().getColumn(2));
-  int contacts = 0;
-  for (int i = 0; i < vehicle->getNumWheels(); ++i) contacts += vehicle->getWheelInfo(i).m_raycastInfo.m_isInContact;
-  if (cmd_v == 0.0 && cmd_w == 0.0 && ref_v == 0.0 && ref_w == 0.0) {
-    yaw_trim = 0.0;  // standing still: the motors hold, nothing to trim
-  } else if (contacts >= 2) {
-    // Integral trim on the gyro's yaw rate: the scrub of skid steering depends on
-    // load and terrain, which no fixed turn factor captures.
-    yaw_trim += robot.sim.yaw_rate_gain * (ref_w - gyro_z) * step;
-    const double lim = std::min(robot.max_yaw_rate, robot.sim.yaw_trim_limit);
-    yaw_trim = std::clamp(yaw_trim, -lim, lim);
-  }
-  const double half_track = robot.track / 2;
-  const double w_wheels = turn_factor * (ref_w + yaw_trim);
-  double tl = ref_v - w_wheels * half_track, tr_ = ref_v + w_wheels * half_track;
+  // The firmware's mixing of a differential drive: no yaw feedback in the motor layer
+  // (that is the tracker's job), each wheel within the motors' top speed, both scaled
+  // together so that the commanded curvature holds.
+  const double spread = robot.sim.track_factor * ref_w * robot.track / 2;
+  double tl = ref_v - spread, tr_ = ref_v + spread;
   const double peak = std::max(std::fabs(tl), std::fabs(tr_));
   if (peak > robot.sim.max_wheel_speed) {
     tl *= robot.sim.max_wheel_speed / peak;
@@ -494,17 +496,90 @@ void Simulation::Impl::detect_events() {
     raise(SimStatus::kTippedOver, "tilt " + fmt(tilt / kDeg, 1) + " deg > " + fmt(cfg.tip_angle_deg, 1) + " deg");
     return;
   }
+  // Wheel pairs: left, right, front, rear. A wheel bears on the ground when it carries
+  // at least 2 % of its static share of the weight: one hanging in droop, touching
+  // with an unloaded spring, holds nothing up.
   static constexpr std::array<std::array<int, 2>, 4> kPairs{{{0, 2}, {1, 3}, {0, 1}, {2, 3}}};
   static constexpr std::array<const char*, 4> kPairName{"left", "right", "front", "rear"};
-  for (std::size_t p = 0; p < 4; ++p) {
-    const bool off = !st.wheel_contact[static_cast<std::size_t>(kPairs[p][0])] &&
-                     !st.wheel_contact[static_cast<std::size_t>(kPairs[p][1])];
-    pair_off_s[p] = off ? pair_off_s[p] + dt : 0.0;
-    if (pair_off_s[p] > cfg.wheels_off_s) {
-      raise(SimStatus::kTippedOver, std::string(kPairName[p]) + " wheels off the ground for " +
-                                        fmt(cfg.wheels_off_s, 2) + " s (tilt " + fmt(tilt / kDeg, 1) + " deg)");
+  std::array<bool, 4> bears{};
+  const double share = 0.02 * robot.total_mass() * kGravity / 4.0;
+  for (int i = 0; i < 4; ++i) {
+    const btWheelInfo& w = vehicle->getWheelInfo(i);
+    bears[static_cast<std::size_t>(i)] = w.m_raycastInfo.m_isInContact && w.m_wheelsSuspensionForce > share;
+  }
+  std::array<bool, 4> pair_off{};
+  for (std::size_t p = 0; p < 4; ++p)
+    pair_off[p] = !bears[static_cast<std::size_t>(kPairs[p][0])] && !bears[static_cast<std::size_t>(kPairs[p][1])];
+  // Capsizing: the vertical through the centre of mass meets the wheels' contact plane
+  // outside the support rectangle (the static tip angle about that edge is passed)
+  // while the wheels on the far side have lifted. A robot that slides with all four
+  // wheels down is not tipping, however steep the slope.
+  {
+    const btVector3 down = tr.getBasis().transpose() * btVector3(0, 0, -1);  // body frame
+    const double a = robot.wheelbase / 2, b = robot.track / 2, h = robot.com_height;
+    bool over = false;
+    std::string edge;
+    double beyond = 0.0;
+    if (down.z() < -1e-6) {
+      const double px = h * down.x() / -down.z(), py = h * down.y() / -down.z();
+      // (edge, the pair that lifts when the robot turns over it, distance beyond it)
+      const std::array<std::tuple<const char*, std::size_t, double>, 4> edges{
+          {{"front", 3, px - a}, {"rear", 2, -px - a}, {"left", 1, py - b}, {"right", 0, -py - b}}};
+      for (const auto& [name, lifted, d] : edges)
+        if (d > beyond && pair_off[lifted]) {
+          over = true;
+          edge = name;
+          beyond = d;
+        }
+    }
+    tip_s = over ? tip_s + dt : 0.0;
+    if (tip_s > cfg.tip_hold_s) {
+      raise(SimStatus::kTippedOver, "turned over the " + edge + " wheels: centre of mass " + fmt(beyond, 3) +
+                                        " m beyond them for " + fmt(cfg.tip_hold_s, 2) + " s (tilt " +
+                                        fmt(tilt / kDeg, 1) + " deg)");
       return;
     }
+  }
+  // The body against the terrain: Bullet's contact manifolds.
+  std::optional<btVector3> touch;
+  for (int m = 0; m < dispatcher->getNumManifolds() && !touch; ++m) {
+    const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
+    const bool ours = (man->getBody0() == chassis.get() && man->getBody1() == terrain_body.get()) ||
+                      (man->getBody1() == chassis.get() && man->getBody0() == terrain_body.get());
+    if (!ours) continue;
+    for (int k = 0; k < man->getNumContacts(); ++k)
+      if (man->getContactPoint(k).getDistance() <= btScalar(0.001)) {
+        const btManifoldPoint& cp = man->getContactPoint(k);
+        touch = man->getBody0() == terrain_body.get() ? cp.getPositionWorldOnA() : cp.getPositionWorldOnB();
+        break;
+      }
+  }
+  if (touch) {
+    const std::string at = "(" + fmt(static_cast<double>(touch->x()) + off_x, 2) + ", " +
+                           fmt(static_cast<double>(touch->y()) + off_y, 2) + ", " +
+                           fmt(static_cast<double>(touch->z()) + off_z, 2) + ")";
+    bool lifted = false;
+    for (std::size_t p = 0; p < 4; ++p) {
+      lifted = lifted || pair_off[p];
+      pair_off_s[p] = pair_off[p] ? pair_off_s[p] + dt : 0.0;
+      if (pair_off_s[p] > cfg.wheels_off_s) {
+        raise(SimStatus::kHighCentred, "the body rests on the terrain at " + at + " with the " +
+                                           std::string(kPairName[p]) + " wheels off the ground for " +
+                                           fmt(cfg.wheels_off_s, 2) + " s");
+        return;
+      }
+    }
+    // With every side and end on the ground, the body presses on the terrain: a face
+    // steeper than the approach angle or a step above the ground clearance.
+    touch_s = lifted ? 0.0 : touch_s + dt;
+    if (touch_s > cfg.terrain_contact_s) {
+      raise(SimStatus::kTerrainCollision, "the body touched the terrain at " + at + " for " +
+                                              fmt(cfg.terrain_contact_s, 2) + " s with its wheels down");
+      return;
+    }
+  } else {
+    touch_s = 0.0;
+    pair_off_s.fill(0.0);
   }
   // Chassis against a trunk: Bullet's contact manifolds.
   for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
@@ -526,8 +601,7 @@ void Simulation::Impl::detect_events() {
   const double fx = fwd.x(), fy = fwd.y(), fn = std::hypot(fx, fy);
   for (int i = 0; i < 4; ++i) {
     const btWheelInfo& w = vehicle->getWheelInfo(i);
-    if (w.m_raycastInfo.m_isInContact && w.m_raycastInfo.m_groundObject) {
-      const auto* hit = static_cast<const btCollisionObject*>(w.m_raycastInfo.m_groundObject);
+    if (const btCollisionObject* hit = vehicle->ground_object(i)) {
       if (hit->getUserIndex() >= 0) {
         const Tree& t = trees[static_cast<std::size_t>(hit->getUserIndex())];
         raise(SimStatus::kCollision, "a wheel climbed the tree at (" + fmt(t.x, 2) + ", " + fmt(t.y, 2) + ")");

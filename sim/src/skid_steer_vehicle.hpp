@@ -3,11 +3,16 @@
 // Bullet's stock one. The stock side friction resolves lateral slip as a one-step
 // constraint, so skid-steer turn rates depend on the physics step (0.16 rad/s at
 // 2 kHz vs 0.47 at 240 Hz for the same torque, DESIGN.md). Here every tyre is an
-// elasto-plastic (bristle) contact: a stick spring of deflection z integrates the
-// slip velocity, the force is the spring plus damping, saturating at the Coulomb
-// limit mu*N. Forces are functions of state, not of the step, so steady
-// speeds and turn rates converge to the same values at any step, and a robot
-// with zero wheel speed stays put on slopes below atan(mu).
+// elasto-plastic (bristle) contact with relaxation: a deflection z integrates the slip
+// velocity and decays over the rolling distance (dz/dt = slip - |v_wheel| z / sigma, a
+// first-order brush/LuGre-type tyre), the force is the spring plus damping, saturating
+// on the friction ellipse of the ground's mu along and across the wheel. While
+// rolling, longitudinal slip and slip angle grow with force (slip stiffness k sigma);
+// a robot with zero wheel speed does not relax and stays put on slopes within the
+// friction ellipse and the motors' peak torque.
+// Forces are functions of state, not of the step, so steady speeds and turn rates
+// converge to the same values at any step. The motors are speed sources whose
+// traction force is capped by the wheel's peak torque and power.
 #include <BulletDynamics/Vehicle/btRaycastVehicle.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -23,10 +28,14 @@ constexpr int kGroupRobot = 1 << 8;
 constexpr int kGroupRay = 1 << 9;
 
 struct TyreModel {
-  double mu = 1.0;              // Coulomb coefficient
-  double stick_length = 0.005;  // [m] deflection at which the stick spring reaches mu*N
+  double mu_long = 0.6;             // Coulomb coefficient along the wheel
+  double mu_lat = 0.6;              // and across it
+  double stick_length = 0.005;      // [m] deflection at which the stick spring reaches mu*N
   double damping_ratio = 0.7;
-  double gravity = 9.81;        // [m/s^2] to turn a normal load into a tyre mass for damping
+  double relaxation_length = 0.165; // [m] rolling distance over which the deflection decays
+  double peak_force = 1e9;          // [N] motor traction limit per wheel (peak torque / radius)
+  double peak_power = 1e9;          // [W] per wheel
+  double gravity = 9.81;            // [m/s^2] to turn a normal load into a tyre mass for damping
 };
 
 // Casts the wheel rays against terrain and trees only (the hard points lie inside
@@ -55,7 +64,7 @@ class SkidSteerVehicle : public btRaycastVehicle {
   // gravity divided by its normal part, in the body's forward/left axes), so a
   // robot spawned on a slope does not lurch while its tyres take up the load.
   void preload_tyres(double forward, double left) {
-    double zx = forward * tyre_.stick_length / tyre_.mu, zy = left * tyre_.stick_length / tyre_.mu;
+    double zx = forward * tyre_.stick_length / tyre_.mu_long, zy = left * tyre_.stick_length / tyre_.mu_lat;
     const double n = std::hypot(zx, zy);
     if (n > tyre_.stick_length) {
       zx *= tyre_.stick_length / n;
@@ -64,11 +73,23 @@ class SkidSteerVehicle : public btRaycastVehicle {
     for (auto& d : deflection_) d.setValue(static_cast<btScalar>(zx), static_cast<btScalar>(zy), 0);
   }
   double wheel_speed(int i) const { return speed_[static_cast<std::size_t>(i)]; }
+  // The body the wheel's ray hit (a tree or the terrain), or null without contact.
+  const btCollisionObject* ground_object(int i) const { return hit_[static_cast<std::size_t>(i)]; }
 
   void updateVehicle(btScalar step) override;
   void updateFriction(btScalar step) override;
 
  private:
+  // Bullet's rayCast reaches only rest length plus radius, so a wheel loses contact as
+  // soon as its spring extends past rest (a few millimetres below its static position
+  // on the Scout's stiff suspension). This one reaches the full droop, rest length plus
+  // max_suspension_travel plus radius, and keeps the body it hit.
+  void cast_wheel(int i);
+  // Bullet's updateSuspension, but with a spring that carries no tension in droop.
+  void update_springs();
+
+  btVehicleRaycaster* raycaster_;
+  std::array<const btCollisionObject*, 4> hit_{};
   TyreModel tyre_;
   std::array<double, 4> speed_{};          // [m/s]
   std::array<double, 4> angle_{};          // [rad] wheel rotation, for rendering

@@ -56,10 +56,12 @@ TEST(ConfigList, JsonListsEachFieldOnceWithItsDeclaration) {
     for (const char* k : {"type", "unit", "default", "range"}) EXPECT_TRUE(row.contains(k)) << id;
   }
   EXPECT_TRUE(seen.count("sim:sim.physics_hz"));
-  EXPECT_TRUE(seen.count("robot:sim.friction"));
+  EXPECT_TRUE(seen.count("robot:sim.track_factor"));
+  EXPECT_TRUE(seen.count("ground:ground.mu_longitudinal"));
+  EXPECT_FALSE(seen.count("robot:sim.friction"));  // friction is the ground's
   const CliResult bad = run_cli("config list warp");
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(bad.err.find("known: episode, sim, mpc, variation, robot, cap, teb, putn, uneven, hybrid_astar, pf_rrt"),
+  EXPECT_NE(bad.err.find("known: episode, sim, mpc, ground, variation, robot, cap, teb, putn, uneven, hybrid_astar, pf_rrt"),
             std::string::npos)
       << bad.err;
 }

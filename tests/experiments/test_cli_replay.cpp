@@ -49,7 +49,7 @@ TEST(CliReplay, EveryPlannerWithEveryGlobalSourceReplaysByteForByte) {
       const std::string what = std::string(planner) + "/" + global;
       TempDir d;
       // Settings away from their defaults, so that the replay must read them back.
-      const std::string set = std::string(" --set episode.replan_hz=5 sim.map_noise_m=0.01 ") + planner +
+      const std::string set = std::string(" --set episode.replan_hz=5 sim.map_noise_m=0.01 ground.mu_lateral=0.55 ") + planner +
                               (std::string(planner) == "cap" ? ".solver=ceres" : ".goal_margin=0.4");
       const auto r = run_cli("episode " + world + " --planner " + planner + " --global " + global +
                              " --seed 3 --timeout 2.5" + set + " --out " + d.file("a"));
@@ -58,6 +58,8 @@ TEST(CliReplay, EveryPlannerWithEveryGlobalSourceReplaysByteForByte) {
       ASSERT_EQ(replay.code, 0) << what << ": " << replay.err;
       expect_same_episode(d.file("a"), d.file("b"), what);
       const auto j = nlohmann::json::parse(r.out);
+      EXPECT_EQ(j["config"]["ground"]["mu_lateral"], 0.55) << what;  // --set over the world's
+      EXPECT_EQ(j["config"]["ground"]["mu_longitudinal"], 0.6) << what;  // the world's default
       if (j["metrics"]["replans"].is_number() && j["metrics"]["replans"].get<int>() > 0) ++drove;
     }
   EXPECT_GE(drove, 10);  // the replays compare episodes that drove, not empty records
@@ -73,15 +75,29 @@ TEST(CliReplay, AnEpisodeOfARunReplaysFromItsRecord) {
                                   "planners: [{planner: teb, set: {teb.preset: scout}}]\n"
                                   "repetitions: 1\n"
                                   "variation: {start_xy_m: 0.2, start_yaw_rad: 0.1}\n"
-                                  "settings: {episode.timeout_s: 2}\n");
+                                  "settings: {episode.timeout_s: 2, ground.mu_longitudinal: 0.8}\n");
   const auto run = run_cli("run " + exp + " --out " + d.file("run") + " --no-table");
   ASSERT_EQ(run.code, 0) << run.err;
   std::string episode;
   for (const auto& e : std::filesystem::directory_iterator(d.file("run/episodes"))) episode = e.path().string();
   ASSERT_FALSE(episode.empty());
+  EXPECT_EQ(nlohmann::json::parse(read_file(episode + "/summary.json"))["config"]["ground"]["mu_longitudinal"], 0.8);
   const auto replay = run_cli("episode --replay " + episode + "/summary.json --out " + d.file("b"));
   ASSERT_EQ(replay.code, 0) << replay.err;
   expect_same_episode(episode, d.file("b"), "run episode");
+}
+
+TEST(CliEpisode, GroundSettingsAreCheckedBeforeAnythingRuns) {
+  TempDir d;
+  const std::string world = source_dir() + "/experiments/worlds/smoke_hill.yaml";
+  const auto high = run_cli("episode " + world + " --set ground.mu_lateral=5 --out " + d.file("a"));
+  EXPECT_EQ(high.code, 2);
+  EXPECT_NE(high.err.find("ground.mu_lateral"), std::string::npos) << high.err;
+  const auto unknown = run_cli("episode " + world + " --set ground.mu=0.5 --out " + d.file("b"));
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("mu_longitudinal"), std::string::npos) << unknown.err;  // the known keys
+  EXPECT_FALSE(std::filesystem::exists(d.file("a/summary.json")));
+  EXPECT_FALSE(std::filesystem::exists(d.file("b/summary.json")));
 }
 
 TEST(CliReplay, ARecordThatCannotBeReplayedIsBadInput) {

@@ -105,7 +105,7 @@ nlohmann::ordered_json summary_of(const EpisodeResult& r, const EpisodeTask& t, 
   p.planner = planner;
   p.seed = cfg.sim.seed;
   p.git_revision = "test";
-  return episode_summary(r, t, cfg, robot, p);
+  return episode_summary(r, t, cfg, GroundContact{}, robot, p);
 }
 
 // Writes the output directory and reads summary.json back: every status must land there.
@@ -222,7 +222,8 @@ TEST(Episode, DrivingIntoATreeIsACollision) {
 
 TEST(Episode, StartOnAFiftyDegreeSlopeTipsOver) {
   // Across the fall line, so the roll (limit about 40 deg) is the full 50 deg.
-  const World w = plane_world(12, 12, 50.0);
+  World w = plane_world(12, 12, 50.0);
+  w.contact = {1.5, 1.5};  // ground that grips: the robot tips instead of sliding
   const RobotSpec robot = scout();
   const auto t = task(6, 4, kPi / 2, 6, 9);
   auto p = cap(robot);
@@ -233,8 +234,8 @@ TEST(Episode, StartOnAFiftyDegreeSlopeTipsOver) {
   EXPECT_EQ(written_summary(r, t, cfg, robot, "cap")["status"], "tipped_over");
 }
 
-TEST(Episode, PushingAgainstAWallIsStuck) {
-  // A 1 m terrain step (not a tree, so no collision event) across the path at x = 8.
+TEST(Episode, DrivingIntoAWallIsATerrainCollision) {
+  // A 1 m terrain step (not a tree) across the path at x = 8: the body's nose meets it.
   World w = plane_world(14, 10);
   {
     GridGeometry g = w.ground.geometry();
@@ -246,6 +247,28 @@ TEST(Episode, PushingAgainstAWallIsStuck) {
   }
   const RobotSpec robot = scout();
   const auto t = task(4, 5, 0, 12, 5);
+  LinePlanner p(0.5);
+  EpisodeConfig cfg;
+  cfg.timeout_s = 40;
+  const EpisodeResult r = run_episode(w, robot, t, p, cfg);
+  EXPECT_EQ(r.status, EpisodeStatus::kTerrainCollision) << r.detail;
+  EXPECT_EQ(written_summary(r, t, cfg, robot, "line")["status"], "terrain_collision");
+}
+
+TEST(Episode, PushingUpAFaceTooSlipperyToClimbIsStuck) {
+  // A 10 deg face from x = 7 on ground of mu 0.1 (< tan 10 deg): the wheels spin.
+  World w = plane_world(14, 10);
+  {
+    GridGeometry g = w.ground.geometry();
+    std::vector<double> h = w.ground.data();
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        h[static_cast<std::size_t>(j) * g.nx + i] = std::max(0.0, g.x_of(i) - 7.0) * std::tan(10.0 * kPi / 180);
+    w.ground = Heightfield(g, std::move(h), "face");
+  }
+  w.contact = {0.1, 0.1};
+  const RobotSpec robot = scout();
+  const auto t = task(5, 5, 0, 12, 5);
   LinePlanner p(0.5);
   EpisodeConfig cfg;
   cfg.timeout_s = 40;

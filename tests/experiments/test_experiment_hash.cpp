@@ -34,6 +34,7 @@ const char* kWorld =
     "description: a hill\n"
     "robot: robot.yaml\n"
     "terrain: {generator: gaussian_hill, size: [8, 6], resolution: 0.1, height: 0.5, sigma: 1.2, center: [4, 4]}\n"
+    "ground: {mu_longitudinal: 0.6, mu_lateral: 0.55}\n"
     "obstacles:\n"
     "  - {x: 6.0, y: 1.0, radius: 0.2, height: 4.0}\n"
     "tasks:\n"
@@ -117,6 +118,8 @@ TEST(ExperimentHash, ChangesWithEveryFieldOfTheWorld) {
       {"goal: [5.0, 2.0]", "goal: [5.0, 2.2]"},
       {"goal: [5.0, 2.0]", "goal: [5.0, 2.0, 1.0]"},
       {"name: flank", "name: side"},
+      {"mu_longitudinal: 0.6", "mu_longitudinal: 0.65"},  // the ground's friction
+      {"mu_lateral: 0.55", "mu_lateral: 0.5"},
   };
   std::set<std::string> seen = {h};
   for (const auto& [from, to] : edits) {
@@ -135,8 +138,7 @@ TEST(ExperimentHash, ChangesWithEveryRobotParameter) {
   ASSERT_GE(leaves.size(), 25u);
   for (const auto& [key, v] : leaves) {
     SCOPED_TRACE(key);
-    // A small change that stays valid: turn_slip_factor is 0 (derived) or >= 1.
-    const double changed = key == "sim.turn_slip_factor" ? 1.5 : v == 0.0 ? 0.5 : v * 1.05;
+    const double changed = v == 0.0 ? 0.5 : v * 1.05;  // a small change that stays valid
     EXPECT_NE(hash_of(kWorld, with_robot_value(key, changed), kExperiment), h);
   }
 }
@@ -153,6 +155,7 @@ TEST(ExperimentHash, ChangesWithEverySettingOfTheExperiment) {
       {"episode.timeout_s: 20", "episode.timeout_s: 21"},
       {"sim.tip_angle_deg: 60", "sim.tip_angle_deg: 61"},
       {"mpc.q_xy: 10", "mpc.q_xy: 11"},
+      {"mpc.q_xy: 10}", "mpc.q_xy: 10, ground.mu_lateral: 0.5}"},  // overrides the world's
       {"step_m: 0.5", "step_m: 0.6"},
       {"cap.w_capsize: 10", "cap.w_capsize: 11"},
       {"{planner: cap,", "{planner: cap, name: cap2,"},

@@ -42,6 +42,13 @@ inline World slope_world(double deg, double size = 20.0) {
   return world_from(TiltedPlane(std::tan(deg * M_PI / 180.0), 0.0), size);
 }
 
+// The same world on ground of friction `mu` along and across the wheels.
+inline World with_mu(World w, double mu) {
+  w.contact.mu_longitudinal = mu;
+  w.contact.mu_lateral = mu;
+  return w;
+}
+
 inline RobotSpec scout() { return load_robot(std::string(CAPBENCH_SOURCE_DIR) + "/worlds/robots/scout2.yaml"); }
 
 inline SimConfig config_hz(double hz) {

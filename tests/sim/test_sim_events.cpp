@@ -1,6 +1,10 @@
 // Events end a run with their status and time; bad input is an InputError.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+#include <optional>
+
 #include <cmath>
 
 #include "capbench/worlds/error.hpp"
@@ -62,7 +66,7 @@ TEST(SimEvents, DrivingOffTheEdgeIsOutOfMap) {
 }
 
 TEST(SimEvents, SteepSideSlopeTipsOverWithTime) {
-  const World w = slope_world(50.0);
+  const World w = with_mu(slope_world(50.0), 1.5);  // grips: it tips instead of sliding
   Simulation sim(w, scout(), SimConfig{}, {10.0, 10.0, M_PI / 2});
   sim.run_until(5.0);
   ASSERT_TRUE(sim.event().has_value());
@@ -81,22 +85,72 @@ TEST(SimEvents, CustomTipThresholdIsHonoured) {
   EXPECT_EQ(sim.event()->status, SimStatus::kTippedOver);
 }
 
-TEST(SimEvents, PushingAgainstAWallIsStuck) {
-  // A 1.5 m step the robot cannot climb: it pushes its nose against it.
-  class Wall final : public Surface {
+// A profile along x: flat at z0 up to x0, then the given shape.
+class Profile final : public Surface {
+ public:
+  explicit Profile(std::function<double(double)> z) : z_(std::move(z)) {}
+  double height(double x, double) const override { return z_(x); }
+  Eigen::Vector2d gradient(double x, double) const override { return {(z_(x + 1e-4) - z_(x - 1e-4)) / 2e-4, 0.0}; }
+
+ private:
+  std::function<double(double)> z_;
+};
+
+// Drives at v toward +x from (x, 10) until an event or t_end; returns the event.
+std::optional<SimEvent> drive_into(const World& w, double x, double v, double t_end, SimConfig cfg = {}) {
+  Simulation sim(w, scout(), cfg, {x, 10.0, 0.0});
+  sim.set_command(v, 0.0);
+  sim.run_until(t_end);
+  return sim.event();
+}
+
+TEST(SimEvents, ARampSteeperThanTheApproachAngleIsATerrainCollision) {
+  // 45 deg against the Scout's approach angle atan(0.135 / 0.216) = 32 deg: the
+  // body's front overhang meets the ramp before the front wheels do.
+  const World w = world_from(Profile([](double x) { return std::max(0.0, x - 10.0); }), 20.0);
+  const auto e = drive_into(w, 8.5, 0.3, 10.0);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->status, SimStatus::kTerrainCollision) << e->detail;
+  EXPECT_NE(e->detail.find("body touched the terrain at (10."), std::string::npos) << e->detail;
+}
+
+TEST(SimEvents, AStepAboveTheGroundClearanceIsATerrainCollision) {
+  // 0.25 m against 0.135 m of ground clearance; the face rises over one 0.1 m cell.
+  const World w = world_from(Profile([](double x) { return std::clamp((x - 10.0) * 2.5, 0.0, 0.25); }), 20.0);
+  const auto e = drive_into(w, 8.5, 0.3, 10.0);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->status, SimStatus::kTerrainCollision) << e->detail;
+}
+
+TEST(SimEvents, BodyOnAPillarWithTheWheelsHangingIsHighCentred) {
+  // A 0.3 x 0.4 m pillar 0.145 m high under the belly: the body (0.135 m of ground
+  // clearance) is pushed up onto it at the start and rests there; the wheels touch the
+  // ground in droop but their springs, past free length, carry nothing.
+  class Pillar final : public Surface {
    public:
-    double height(double x, double) const override { return x > 10.0 ? 1.5 : 0.0; }
+    double height(double x, double y) const override {
+      return std::fabs(x - 6.0) <= 0.15 && std::fabs(y - 6.0) <= 0.2 ? 0.145 : 0.0;
+    }
     Eigen::Vector2d gradient(double, double) const override { return {0.0, 0.0}; }
   };
-  const World w = world_from(Wall(), 20.0);
+  const World w = world_from(Pillar(), 12.0, 0.05);
+  Simulation sim(w, scout(), SimConfig{}, {6.0, 6.0, 0.0});
+  sim.run_until(5.0);
+  ASSERT_TRUE(sim.event().has_value());
+  EXPECT_EQ(sim.event()->status, SimStatus::kHighCentred) << sim.event()->detail;
+  EXPECT_NE(sim.event()->detail.find("wheels off the ground for 1.00 s"), std::string::npos) << sim.event()->detail;
+}
+
+TEST(SimEvents, PushingUpAFaceTooSlipperyToClimbIsStuck) {
+  // 10 deg of ice-like ground (mu 0.1 < tan 10 deg = 0.18): the robot gets its front
+  // wheels onto the face, then its wheels spin where it stands.
+  World w = with_mu(world_from(Profile([](double x) { return std::max(0.0, (x - 10.0) * std::tan(10.0 * M_PI / 180)); }), 20.0), 0.1);
   SimConfig cfg;
   cfg.stuck_window_s = 3.0;
-  Simulation sim(w, scout(), cfg, {8.5, 10.0, 0.0});
-  sim.set_command(0.5, 0.0);
-  sim.run_until(20.0);
-  ASSERT_TRUE(sim.event().has_value());
-  EXPECT_EQ(sim.event()->status, SimStatus::kStuck) << sim.event()->detail;
-  EXPECT_GT(sim.event()->time, 3.0);
+  const auto e = drive_into(w, 9.0, 0.5, 30.0, cfg);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->status, SimStatus::kStuck) << e->detail;
+  EXPECT_GT(e->time, 3.0);
 }
 
 TEST(SimEvents, StandingStillOrPivotingIsNotStuck) {

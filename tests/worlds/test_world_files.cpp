@@ -129,6 +129,6 @@ TEST(RobotFile, RefusesValuesOutsidePhysicalRanges) {
   EXPECT_EQ(field_of("d.yaml", "name: x\nmass: 1e300\n"), "mass");
   EXPECT_EQ(field_of("e.yaml", "name: x\nmass: 1e-300\n"), "mass");
   EXPECT_EQ(field_of("f.yaml", "name: x\nmass: 1\npayload: 10000\n"), "(accepted)");
-  EXPECT_EQ(field_of("g.yaml", "name: x\nsim: {friction: 1e9}\n"), "sim.friction");
+  EXPECT_EQ(field_of("g.yaml", "name: x\nsim: {track_factor: 1e9}\n"), "sim.track_factor");
   EXPECT_EQ(field_of("h.yaml", "name: x\nmax_speed: 0\n"), "max_speed");
 }

@@ -38,16 +38,17 @@ void RobotSpec::fields(settings::Visitor& v) {
     q.number("suspension_compression", m.suspension_compression, closed("", 0.01, 1e4, "compression damping"));
     q.number("suspension_rest_length", m.suspension_rest_length, closed("m", 0.001, 5, "suspension rest length"));
     q.number("max_suspension_travel", m.max_suspension_travel, closed("m", 0.001, 5, "suspension travel"));
-    q.number("friction", m.friction, closed("", 0.01, 10, "tyre-ground Coulomb friction coefficient"));
     q.number("friction_stick_length", m.friction_stick_length,
              closed("m", 1e-5, 1, "tyre deflection at which static friction saturates"));
     q.number("friction_damping_ratio", m.friction_damping_ratio, closed("", 0.01, 10, "of the tyre's stick spring"));
+    q.number("tyre_relaxation_length", m.tyre_relaxation_length,
+             closed("m", 1e-3, 10, "rolling distance over which the tyre deflection decays"));
     q.number("drive_time_constant", m.drive_time_constant, closed("s", 1e-4, 10, "wheel speed loop"));
     q.number("max_wheel_speed", m.max_wheel_speed, closed("m/s", 0.01, 50, "wheel surface speed limit"));
-    q.number("turn_slip_factor", m.turn_slip_factor,
-             closed("", 0, 10, "wheel speed spread per omega*track; 0: derived, else >= 1"));
-    q.number("yaw_rate_gain", m.yaw_rate_gain, closed("1/s", 0, 1000, "integral gain of the yaw-rate trim"));
-    q.number("yaw_trim_limit", m.yaw_trim_limit, closed("rad/s", 0, 50, "bound on that trim"));
+    q.number("track_factor", m.track_factor,
+             closed("", 1, 3, "wheel speeds v -/+ track_factor * omega * track / 2 (1: plain differential mixing)"));
+    q.number("wheel_peak_torque", m.wheel_peak_torque, closed("N m", 0.01, 1e5, "motor torque limit at each wheel"));
+    q.number("wheel_peak_power", m.wheel_peak_power, closed("W", 0.01, 1e6, "motor power limit of each wheel"));
   });
 }
 
@@ -61,8 +62,6 @@ RobotSpec load_robot(const std::string& path) {
 RobotSpec read_robot(const YamlReader& r) {
   RobotSpec s;
   settings::read_yaml(r, settings::of(s));
-  if (s.sim.turn_slip_factor != 0.0 && s.sim.turn_slip_factor < 1.0)
-    r.child("sim").fail("turn_slip_factor", "must be 0 (derived) or >= 1");
   r.finish();
   if (s.com_height <= s.wheel_radius * 0.5) r.fail("com_height", "must be above half the wheel radius");
   if (s.ground_clearance >= s.body_height) r.fail("ground_clearance", "must be below body_height");

@@ -16,6 +16,21 @@ namespace fs = std::filesystem;
 
 namespace capbench {
 
+void GroundContact::fields(settings::Visitor& v) {
+  using settings::closed;
+  v.number("mu_longitudinal", mu_longitudinal,
+           closed("", 0.01, 3, "tyre-ground Coulomb friction along the wheel (rubber on soil: 0.5-0.65)"));
+  v.number("mu_lateral", mu_lateral, closed("", 0.01, 3, "tyre-ground Coulomb friction across the wheel"));
+}
+
+void GroundContact::validate(const std::string& file) const { settings::validate(settings::of(*this), file, "ground."); }
+
+bool apply_ground_setting(GroundContact& ground, const std::string& key, const std::string& value) {
+  if (key.rfind("ground.", 0) != 0) return false;
+  settings::set_validated(ground, key.substr(7), value, "ground.");
+  return true;
+}
+
 const Task& World::task(const std::string& name) const {
   for (const auto& t : tasks)
     if (t.name == name) return t;
@@ -144,6 +159,7 @@ World load_world(const std::string& path) {
     t.fail("", "needs 'generator' or 'file'");
   }
   t.finish();
+  settings::read_yaml(r, [&w](settings::Visitor& v) { v.group("ground", settings::of(w.contact)); });
 
   const auto& geo = w.ground.geometry();
   for (const auto& o : r.children("obstacles")) {

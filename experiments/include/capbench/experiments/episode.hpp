@@ -59,13 +59,16 @@ enum class EpisodeStatus {
   kReached,
   kTippedOver,
   kCollision,
+  kTerrainCollision,
+  kHighCentred,
   kStuck,
   kOutOfMap,
   kTimeout,
   kPlannerFailure,
   kNumericalFailure,
 };
-// "reached", "tipped_over", "collision", "stuck", "out_of_map", "timeout",
+// "reached", "tipped_over", "collision", "terrain_collision", "high_centred", "stuck",
+// "out_of_map", "timeout",
 // "planner_failure", "numerical_failure"
 std::string to_string(EpisodeStatus s);
 

@@ -83,6 +83,7 @@ struct EpisodeRecord {
   std::string robot_file, robot_file_hash;  // as recorded (provenance only)
   EpisodeTask task;        // name, start, goal
   EpisodeConfig config;
+  GroundContact ground;    // the world's ground as the episode ran on it
   std::string planner, local_planner;
   ParamOverrides planner_set;  // every recorded field, "<local_planner>.KEY" = VALUE
   std::string global, global_source;
@@ -96,7 +97,8 @@ struct EpisodeRecord {
 // naming the summary and the field for a record that cannot be replayed.
 EpisodeRecord read_episode_record(const std::string& summary_path, const std::string& world_file = "");
 
-// The job that re-runs a recorded episode on `world` (loaded from record.world_file).
+// The job that re-runs a recorded episode on `world` (loaded from record.world_file,
+// its `contact` set to record.ground).
 EpisodeJob replay_job(const EpisodeRecord& record, const World& world);
 
 // Writes an outcome's folder `dir` (created if needed): summary.json and, for an

@@ -38,7 +38,8 @@ struct EpisodeProvenance {
 };
 
 nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask& task, const EpisodeConfig& cfg,
-                                       const RobotSpec& robot, const EpisodeProvenance& p);
+                                       const GroundContact& ground, const RobotSpec& robot,
+                                       const EpisodeProvenance& p);
 std::string timeseries_csv(const EpisodeResult& r);
 std::string latencies_csv(const EpisodeResult& r);
 std::string trajectories_csv(const EpisodeResult& r);

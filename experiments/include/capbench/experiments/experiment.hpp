@@ -13,7 +13,7 @@
 //     start_yaw_rad: 0.05      # [rad] start heading jitter, uniform in +-value
 //     map_noise_m: 0.01        # [m] -> sim.map_noise_m (seeded per repetition)
 //     imu_noise_rad: 0.002     # [rad] -> sim.imu_noise_rad
-//   settings: {episode.timeout_s: 90}    # episode.*, sim.*, mpc.* KEY: VALUE
+//   settings: {episode.timeout_s: 90}    # episode.*, sim.*, mpc.*, ground.* KEY: VALUE
 //   worlds:
 //     - {file: ../worlds/hilliness.yaml, tasks: [default]}   # tasks: default = the first
 //   global_sources:
@@ -101,9 +101,11 @@ std::uint64_t fnv1a64(const std::string& text);
 // FNV-1a over a heightfield's grid geometry and the bit patterns of its heights.
 std::uint64_t terrain_content_hash(const Heightfield& h);
 
-// 16 hex digits over what of a world can change an episode: the terrain's content
-// hash and every tree (position, radius, height). summary.json records it, so that a
-// replay can tell whether a world file still holds the world the episode ran on.
+// 16 hex digits over the world's geometry: the terrain's content hash and every tree
+// (position, radius, height). summary.json records it, so that a replay can tell
+// whether a world file still holds the world the episode ran on. The ground's friction
+// is not in it: settings may override it per run, and the record keeps it apart
+// (config.ground), as the experiment hash does (worlds[].ground).
 std::string world_content_hash(const World& w);
 
 // 16 hex digits of FNV-1a over a file's bytes ("" when it cannot be read).

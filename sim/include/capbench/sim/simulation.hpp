@@ -19,8 +19,12 @@ namespace capbench {
 
 struct SimConfig {
   double physics_hz = 1000.0;     // [Hz] fixed physics step
-  double tip_angle_deg = 60.0;    // [deg] tilt from level beyond which the robot has tipped over
-  double wheels_off_s = 1.0;      // [s] both wheels of one side (or end) off the ground this long = tipped over
+  double tip_angle_deg = 60.0;    // [deg] tilt from level beyond which the robot has certainly tipped over
+  // [s] the centre of mass beyond a tip edge (the static tip angle passed) while the
+  // wheels on the other side are off the ground, this long = tipped over
+  double tip_hold_s = 0.5;
+  double wheels_off_s = 1.0;      // [s] both wheels of one side (or end) off the ground this long, the body on the terrain = high-centred
+  double terrain_contact_s = 0.5; // [s] the body on the terrain this long with every side's wheels down = terrain collision
   double stuck_window_s = 5.0;    // [s] window over which progress is measured while commanded
   double stuck_progress_m = 0.05; // [m] less planar progress than this over the window = stuck
   double map_size_m = 8.0;        // [m] side of the square local map
@@ -35,8 +39,23 @@ struct SimConfig {
   void validate(const std::string& file = "<sim config>") const;
 };
 
-enum class SimStatus { kRunning, kTippedOver, kCollision, kStuck, kOutOfMap, kNumericalFailure };
-// "running", "tipped_over", "collision", "stuck", "out_of_map", "numerical_failure"
+// kCollision: the robot touched a tree; kTerrainCollision: its body pressed on the
+// terrain while its wheels stood on the ground (a face steeper than the approach angle,
+// a step above the ground clearance; a scrape shorter than terrain_contact_s is not
+// one); kHighCentred: the body rests on the terrain with the wheels of one side or end
+// off the ground.
+enum class SimStatus {
+  kRunning,
+  kTippedOver,
+  kCollision,
+  kTerrainCollision,
+  kHighCentred,
+  kStuck,
+  kOutOfMap,
+  kNumericalFailure
+};
+// "running", "tipped_over", "collision", "terrain_collision", "high_centred", "stuck",
+// "out_of_map", "numerical_failure"
 std::string to_string(SimStatus s);
 
 struct SimEvent {

@@ -11,4 +11,4 @@ mass: 62.0
 payload: 20.0
 com_height: 0.45
 sim:
-  friction: 0.8
+  track_factor: 1.2

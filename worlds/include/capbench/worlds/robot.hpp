@@ -29,32 +29,35 @@ struct RobotSpec {
   // Limits.
   double max_speed = 1.5;     // [m/s]
   double max_yaw_rate = 2.5;  // [rad/s]
-  double max_accel = 1.5;     // [m/s^2] of the drive itself
+  double max_accel = 0.5;     // [m/s^2] of the drive itself (the planners' a_max: no firmware ramp is published)
   double max_yaw_accel = 3.0; // [rad/s^2]
 
-  // Simulator tuning (see sim/ for what each does).
-  // Stiff suspension on purpose: a soft one lets the chassis lean towards the
-  // downhill wheels and lowers the tip-over angle below atan((track/2)/h).
+  // Simulator tuning (see sim/ for what each does). Friction is not here: it is the
+  // ground's (World::contact).
+  // A stiff suspension (4.9 mm static sag): a soft one lets the chassis lean towards
+  // the downhill wheels and lowers the tip-over angle below atan((track/2)/h); a far
+  // stiffer one (1.2 mm) unloads a diagonal pair at every bump and makes the robot
+  // shudder at 5 Hz in tight turns on grippy ground.
   struct Sim {
-    double suspension_stiffness = 2000.0;  // btRaycastVehicle units: force per wheel = k * compression * total mass [1/s^2]
-    double suspension_damping = 30.0;      // relaxation damping, same units times [s]
-    double suspension_compression = 30.0;  // compression damping
+    double suspension_stiffness = 500.0;   // btRaycastVehicle units: force per wheel = k * compression * total mass [1/s^2]
+    double suspension_damping = 15.0;      // relaxation damping, same units times [s] (damping ratio c / sqrt(k) = 0.67)
+    double suspension_compression = 15.0;  // compression damping
     double suspension_rest_length = 0.12;  // [m]
-    double max_suspension_travel = 0.06;   // [m]
-    double friction = 1.0;                 // tyre-ground friction coefficient (Coulomb, isotropic)
+    double max_suspension_travel = 0.06;   // [m] compression and droop from rest (not published: an assumption)
     double friction_stick_length = 0.005;  // [m] tyre deflection at which static friction saturates
     double friction_damping_ratio = 0.7;   // of the tyre's stick spring
+    double tyre_relaxation_length = 0.165; // [m] rolling distance over which the deflection decays (~ wheel radius)
     double drive_time_constant = 0.05;     // [s] wheel speed loop
-    double max_wheel_speed = 1.8;          // [m/s] wheel surface speed limit of the motors
-    // Skid-steer needs more wheel speed difference than omega*track because the
-    // wheels scrub sideways; 0 derives the saturated-Coulomb value (track^2+wheelbase^2)/track^2.
-    double turn_slip_factor = 0.0;
-    double yaw_rate_gain = 4.0;            // [1/s] integral gain of the gyro loop that trims the turn rate
-    // [rad/s] bound on that trim. Where the robot cannot turn (across a steep slope the
-    // uphill wheels lose load and slip), an unbounded trim winds up, spreads the wheel
-    // speeds to the limit and the loaded downhill wheels drive the robot at twice the
-    // commanded speed; a motor controller would not do that.
-    double yaw_trim_limit = 0.5;
+    double max_wheel_speed = 1.5;          // [m/s] wheel surface speed limit (the Scout's 1.5 m/s)
+    // Wheel speeds are v -/+ track_factor * omega * track / 2, as a differential drive's
+    // firmware mixes them; a skid-steer robot under-turns (the tracker closes the gap).
+    double track_factor = 1.0;
+    // Per-wheel motor limits at the wheel. The Scout 2.0 has 200 W rated brushless
+    // motors with a 1:30 gearbox (docs/scout2-facts.md); no torque is published, so:
+    // 3000 rpm rated speed and 90 % gearbox efficiency give 17.2 N m rated at the
+    // wheel, peak torque 3x rated, peak power 2x rated (the 400 W of Weston's sheet).
+    double wheel_peak_torque = 51.5;       // [N m]
+    double wheel_peak_power = 400.0;       // [W]
   } sim;
 
   // Every parameter of the robot file with its unit and physical range (settings.hpp).

@@ -7,6 +7,7 @@
 
 #include "capbench/worlds/heightfield.hpp"
 #include "capbench/worlds/pose.hpp"
+#include "capbench/worlds/settings.hpp"
 
 namespace capbench {
 
@@ -24,12 +25,33 @@ struct Task {
   std::optional<double> goal_yaw;  // [rad]
 };
 
+// How the ground grips the tyres: Coulomb coefficients along the wheel and across it.
+// Friction is a property of the terrain, so it lives in the world file (`ground:`), and
+// an experiment's `settings` or `--set ground.KEY=VALUE` override it for every world.
+// The default 0.6 is rubber on soil: dry dirt road 0.5-0.6 and loose moist dirt
+// 0.60-0.65 (Noon, Engineering Analysis of Vehicular Accidents, 1994), and the Scout's
+// rated load is specified on ground of 0.5 (docs/scout2-facts.md).
+struct GroundContact {
+  double mu_longitudinal = 0.6;
+  double mu_lateral = 0.6;
+
+  void fields(settings::Visitor& v);
+  // Throws InputError(file, "ground.<field>", rule).
+  void validate(const std::string& file = "<ground>") const;
+};
+
+// Applies one `ground.KEY=VALUE` (an experiment's settings, --set). Returns false for a
+// key with another prefix; throws InputError("<cli>", KEY, rule) for an unknown key or a
+// bad value, leaving `ground` as it was.
+bool apply_ground_setting(GroundContact& ground, const std::string& key, const std::string& value);
+
 struct World {
   std::string name;
   std::string file;         // the YAML it came from ("" if built in code)
   std::string description;
   Heightfield ground;       // bare ground, without trees
   std::vector<Tree> trees;
+  GroundContact contact;    // the file's `ground:` (defaults where it has none)
   std::vector<Task> tasks;  // the first is the default task
   std::string robot_file;   // absolute path
 
