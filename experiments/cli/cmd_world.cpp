@@ -56,6 +56,7 @@ nlohmann::ordered_json world_info(const World& w) {
   j["z_max"] = round_to(w.ground.z_max(), 1e-4);
   j["slope_deg"] = {{"p50", round_to(p50, 0.01)}, {"p95", round_to(p95, 0.01)}, {"max", round_to(smax, 0.01)}};
   j["obstacles"] = w.trees.size();
+  j["ground"] = settings::to_json(settings::of(w.contact));
   nlohmann::ordered_json tasks = nlohmann::ordered_json::array();
   for (const auto& t : w.tasks) {
     const double len = std::hypot(t.goal_x - t.start.x, t.goal_y - t.start.y);
