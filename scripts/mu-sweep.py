@@ -12,18 +12,13 @@ of the successful episodes.
 """
 import argparse
 import collections
-import json
-import pathlib
 import sys
+
+from capbench_summaries import emit, load_summaries
 
 
 def load(run_dir):
-    runs = []
-    for f in sorted(pathlib.Path(run_dir).glob("episodes/*/summary.json")):
-        with open(f) as fh:
-            runs.append(json.load(fh))
-    if not runs:
-        sys.exit(f"{run_dir}: no episodes/*/summary.json")
+    runs = list(load_summaries(run_dir).values())
     mus = {(s["config"]["ground"]["mu_longitudinal"], s["config"]["ground"]["mu_lateral"]) for s in runs}
     if len(mus) != 1:
         sys.exit(f"{run_dir}: episodes of more than one ground friction: {sorted(mus)}")
@@ -66,10 +61,7 @@ def main():
     for _, runs in columns:
         totals.append(f"{sum(1 for s in runs if s['success'])}/{len(runs)}")
     lines.append("| " + " | ".join(totals) + " |")
-    text = "\n".join(lines) + "\n"
-    if a.out:
-        pathlib.Path(a.out).write_text(text)
-    sys.stdout.write(text)
+    emit(lines, a.out)
 
 
 if __name__ == "__main__":

@@ -13,20 +13,10 @@ standard library only.
 """
 import argparse
 import collections
-import json
 import math
-import pathlib
 import sys
 
-
-def load(run_dir):
-    out = {}
-    for f in sorted(pathlib.Path(run_dir).glob("episodes/*/summary.json")):
-        with open(f) as fh:
-            out[f.parent.name] = json.load(fh)
-    if not out:
-        sys.exit(f"{run_dir}: no episodes/*/summary.json")
-    return out
+from capbench_summaries import emit, load_summaries
 
 
 def sign_test(b, c):
@@ -49,7 +39,7 @@ def main():
     ap.add_argument("after")
     ap.add_argument("--out")
     a = ap.parse_args()
-    before, after = load(a.before), load(a.after)
+    before, after = load_summaries(a.before), load_summaries(a.after)
     ids = sorted(set(before) & set(after))
     if not ids:
         sys.exit("no episode ids in common")
@@ -73,10 +63,7 @@ def main():
             f"| {planner} | {glob} | {len(members)} | {sb} | {sa} | {b} | {c} | {sign_test(b, c):.3g} | "
             f"{statuses([before[i] for i in members])} | {statuses([after[i] for i in members])} |"
         )
-    text = "\n".join(lines) + "\n"
-    if a.out:
-        pathlib.Path(a.out).write_text(text)
-    sys.stdout.write(text)
+    emit(lines, a.out)
 
 
 if __name__ == "__main__":

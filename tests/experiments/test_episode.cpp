@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -34,6 +35,17 @@ World plane_world(double size_x, double size_y, double slope_deg = 0.0, std::vec
   w.ground = Heightfield(g, std::move(h), "plane");
   w.trees = std::move(trees);
   w.robot_file = testing::source_dir() + "/worlds/robots/scout2.yaml";
+  return w;
+}
+
+// A flat world of size_x x size_y m whose height at x is profile(x).
+World profile_world(double size_x, double size_y, const std::function<double(double)>& profile) {
+  World w = plane_world(size_x, size_y);
+  const GridGeometry g = w.ground.geometry();
+  std::vector<double> h = w.ground.data();
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) h[static_cast<std::size_t>(j) * g.nx + i] = profile(g.x_of(i));
+  w.ground = Heightfield(g, std::move(h), "profile");
   return w;
 }
 
@@ -236,15 +248,7 @@ TEST(Episode, StartOnAFiftyDegreeSlopeTipsOver) {
 
 TEST(Episode, DrivingIntoAWallIsATerrainCollision) {
   // A 1 m terrain step (not a tree) across the path at x = 8: the body's nose meets it.
-  World w = plane_world(14, 10);
-  {
-    GridGeometry g = w.ground.geometry();
-    std::vector<double> h = w.ground.data();
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i)
-        if (g.x_of(i) >= 8.0) h[static_cast<std::size_t>(j) * g.nx + i] = 1.0;
-    w.ground = Heightfield(g, std::move(h), "wall");
-  }
+  const World w = profile_world(14, 10, [](double x) { return x >= 8.0 ? 1.0 : 0.0; });
   const RobotSpec robot = scout();
   const auto t = task(4, 5, 0, 12, 5);
   LinePlanner p(0.5);
@@ -257,15 +261,7 @@ TEST(Episode, DrivingIntoAWallIsATerrainCollision) {
 
 TEST(Episode, PushingUpAFaceTooSlipperyToClimbIsStuck) {
   // A 10 deg face from x = 7 on ground of mu 0.1 (< tan 10 deg): the wheels spin.
-  World w = plane_world(14, 10);
-  {
-    GridGeometry g = w.ground.geometry();
-    std::vector<double> h = w.ground.data();
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i)
-        h[static_cast<std::size_t>(j) * g.nx + i] = std::max(0.0, g.x_of(i) - 7.0) * std::tan(10.0 * kPi / 180);
-    w.ground = Heightfield(g, std::move(h), "face");
-  }
+  World w = profile_world(14, 10, [](double x) { return std::max(0.0, x - 7.0) * std::tan(10.0 * kPi / 180); });
   w.contact = {0.1, 0.1};
   const RobotSpec robot = scout();
   const auto t = task(5, 5, 0, 12, 5);

@@ -2,10 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <optional>
-
-#include <cmath>
 
 #include "capbench/worlds/error.hpp"
 #include "sim_test_util.hpp"
