@@ -540,30 +540,38 @@ void Simulation::Impl::detect_events() {
       return;
     }
   }
-  // The body against the terrain: Bullet's contact manifolds.
+  // The body against the terrain or a trunk: one pass over Bullet's contact manifolds.
   std::optional<btVector3> touch;
-  for (int m = 0; m < dispatcher->getNumManifolds() && !touch; ++m) {
+  const Tree* struck = nullptr;
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
     const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
-    const bool ours = (man->getBody0() == chassis.get() && man->getBody1() == terrain_body.get()) ||
-                      (man->getBody1() == chassis.get() && man->getBody0() == terrain_body.get());
-    if (!ours) continue;
-    for (int k = 0; k < man->getNumContacts(); ++k)
-      if (man->getContactPoint(k).getDistance() <= btScalar(0.001)) {
-        const btManifoldPoint& cp = man->getContactPoint(k);
-        touch = man->getBody0() == terrain_body.get() ? cp.getPositionWorldOnA() : cp.getPositionWorldOnB();
-        break;
-      }
+    const btCollisionObject* b0 = man->getBody0();
+    const btCollisionObject* b1 = man->getBody1();
+    const btCollisionObject* other = b0 == chassis.get() ? b1 : (b1 == chassis.get() ? b0 : nullptr);
+    if (!other) continue;
+    const bool terrain = other == terrain_body.get();
+    if (terrain ? touch.has_value() : (other->getUserIndex() < 0 || struck)) continue;
+    for (int k = 0; k < man->getNumContacts(); ++k) {
+      const btManifoldPoint& cp = man->getContactPoint(k);
+      if (cp.getDistance() > btScalar(0.001)) continue;
+      if (terrain) touch = b0 == other ? cp.getPositionWorldOnA() : cp.getPositionWorldOnB();
+      else struck = &trees[static_cast<std::size_t>(other->getUserIndex())];
+      break;
+    }
   }
   if (touch) {
-    const std::string at = "(" + fmt(static_cast<double>(touch->x()) + off_x, 2) + ", " +
-                           fmt(static_cast<double>(touch->y()) + off_y, 2) + ", " +
-                           fmt(static_cast<double>(touch->z()) + off_z, 2) + ")";
+    // Formatted only for an event: the body may scrape for many steps.
+    const auto at = [&] {
+      return "(" + fmt(static_cast<double>(touch->x()) + off_x, 2) + ", " +
+             fmt(static_cast<double>(touch->y()) + off_y, 2) + ", " + fmt(static_cast<double>(touch->z()) + off_z, 2) +
+             ")";
+    };
     bool lifted = false;
     for (std::size_t p = 0; p < 4; ++p) {
       lifted = lifted || pair_off[p];
       pair_off_s[p] = pair_off[p] ? pair_off_s[p] + dt : 0.0;
       if (pair_off_s[p] > cfg.wheels_off_s) {
-        raise(SimStatus::kHighCentred, "the body rests on the terrain at " + at + " with the " +
+        raise(SimStatus::kHighCentred, "the body rests on the terrain at " + at() + " with the " +
                                            std::string(kPairName[p]) + " wheels off the ground for " +
                                            fmt(cfg.wheels_off_s, 2) + " s");
         return;
@@ -573,7 +581,7 @@ void Simulation::Impl::detect_events() {
     // steeper than the approach angle or a step above the ground clearance.
     touch_s = lifted ? 0.0 : touch_s + dt;
     if (touch_s > cfg.terrain_contact_s) {
-      raise(SimStatus::kTerrainCollision, "the body touched the terrain at " + at + " for " +
+      raise(SimStatus::kTerrainCollision, "the body touched the terrain at " + at() + " for " +
                                               fmt(cfg.terrain_contact_s, 2) + " s with its wheels down");
       return;
     }
@@ -581,19 +589,9 @@ void Simulation::Impl::detect_events() {
     touch_s = 0.0;
     pair_off_s.fill(0.0);
   }
-  // Chassis against a trunk: Bullet's contact manifolds.
-  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
-    const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
-    const btCollisionObject* b0 = man->getBody0();
-    const btCollisionObject* b1 = man->getBody1();
-    const btCollisionObject* other = b0 == chassis.get() ? b1 : (b1 == chassis.get() ? b0 : nullptr);
-    if (!other || other->getUserIndex() < 0) continue;
-    for (int k = 0; k < man->getNumContacts(); ++k)
-      if (man->getContactPoint(k).getDistance() <= btScalar(0.001)) {
-        const Tree& t = trees[static_cast<std::size_t>(other->getUserIndex())];
-        raise(SimStatus::kCollision, "chassis touched the tree at (" + fmt(t.x, 2) + ", " + fmt(t.y, 2) + ")");
-        return;
-      }
+  if (struck) {
+    raise(SimStatus::kCollision, "chassis touched the tree at (" + fmt(struck->x, 2) + ", " + fmt(struck->y, 2) + ")");
+    return;
   }
   // Wheels against a trunk: the wheels are rays to Bullet, so test each wheel's
   // side-view rectangle (2 r long, wheel_width wide) against the trunk circles.
