@@ -73,8 +73,12 @@ TebConfig TebPlannerConfig::teb_defaults() {
   t.w_kinematics_forward = 1.0;
   t.w_obstacle = 50.0;
   t.w_obstacle_growth = 2.0;
+  // Via points off, as teb_local_planner ships (global_plan_viapoint_sep <= 0); with a
+  // spacing set, weight_viapoint's 1.
   t.w_via = 1.0;
-  t.via_spacing = 0.5;
+  t.via_spacing = 0.0;
+  // BandLm, as CAP: the TEB family of Table I shares one solver (results/NOTES.md).
+  t.solver = TebSolver::kBandLm;
   t.min_obstacle_dist = 0.5;
   t.v_max = 0.8;
   t.a_max = 0.5;
@@ -105,7 +109,7 @@ void TebPlannerConfig::fields(settings::Visitor& v) {
   v.choice("preset", preset_name, preset_names(),
            settings::described("the settings the others start from: TEB's defaults or the CAP authors' Scout ones"));
   teb.fields(v);
-  v.number("goal_margin", goal_margin, closed("m", 0, inf, "a goal outside the local map is clamped this far inside"));
+  goal.fields(v);
   v.number("goal_search_m", goal_search_m,
            closed("m", 0, inf, "a clamped goal too close to an obstacle moves to a clear sample this near (0: off)"));
 }
@@ -124,25 +128,24 @@ void TebPlannerConfig::set(const std::string& key, const std::string& value) {
   settings::set_validated(*this, k, v, "teb.");
 }
 
-TebPlanner::TebPlanner(const TebPlannerConfig& config) : cfg_((config.validate(), config)), core_(config.teb) {}
+TebPlanner::TebPlanner(const TebPlannerConfig& config, const RobotModel& model)
+    : cfg_((config.validate(), config)), model_((model.validate(), model)), core_(config.teb) {}
 
 PlanResult TebPlanner::plan(const PlanningProblem& pb) {
   if (auto bad = baseline_util::check_problem(pb)) return *bad;
   PlanResult res;
-  const auto lg = baseline_util::clamp_goal_to_map(*pb.map, pb.state.pose, pb.goal_x, pb.goal_y, pb.goal_yaw,
-                                                   cfg_.goal_margin);
+  const LocalGoal lg = choose_local_goal(pb, cfg_.goal, model_);
   local_goal_ = lg.goal;
   if (lg.clamped) {
     const TerrainMap& map = *pb.map;
     const double need = cfg_.teb.min_obstacle_dist + map.geometry().resolution;
     const auto c = baseline_util::free_goal_candidates(
-        map, pb.state.pose, lg.goal, cfg_.goal_margin, cfg_.goal_search_m, 1,
+        map, pb.state.pose, lg.goal, cfg_.goal.margin, cfg_.goal_search_m, 1,
         [&](double x, double y) { return map.contains(x, y) && map.clearance(x, y) > need; });
     if (!c.empty()) local_goal_ = c.front();
   }
-  const bool yaw_fixed = pb.goal_yaw.has_value() && !lg.clamped;
-  core_.initialise(pb.state, local_goal_, yaw_fixed);
-  const TebSolveInfo info = core_.optimise(pb, yaw_fixed, nullptr);
+  core_.initialise(pb.state, local_goal_, lg.heading_fixed, lg.way);
+  const TebSolveInfo info = core_.optimise(pb, lg.heading_fixed, nullptr);
   res.iterations = info.lm_iterations;
   if (info.numerical_failure) {
     res.status = PlanStatus::kNumericalFailure;

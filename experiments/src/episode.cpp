@@ -7,6 +7,7 @@
 #include <exception>
 #include <sstream>
 
+#include "capbench/planners/se2_to_se3.hpp"
 #include "capbench/planners/stability.hpp"
 #include "capbench/planners/traversable_orientation.hpp"
 #include "capbench/worlds/error.hpp"
@@ -139,14 +140,40 @@ Eigen::Vector3d body_up(double roll, double pitch, double yaw) {
   return {cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr};
 }
 
+int untraversable_poses(const TimedTrajectory& traj, const TerrainMap& map, const RobotModel& model) {
+  int n = 0;
+  for (const Pose2& p : traj.poses) {
+    if (!map.contains(p.x, p.y) || map.is_obstacle(p.x, p.y)) {
+      ++n;
+      continue;
+    }
+    const Eigen::Vector3d up = map_se2_to_se3(p, map, model).normal;
+    if (!TraversableOrientation(up, model).traversable(p.yaw)) ++n;
+  }
+  return n;
+}
+
+EpisodeConfig with_planner_limits(const EpisodeConfig& cfg, const LocalPlanner& planner) {
+  EpisodeConfig out = cfg;
+  out.mpc.take_limits(planner.limits());
+  return out;
+}
+
 EpisodeResult run_episode(const World& world, const RobotSpec& robot, const EpisodeTask& task, LocalPlanner& planner,
-                          const EpisodeConfig& cfg) {
+                          const EpisodeConfig& given) {
+  given.validate();
+  const EpisodeConfig cfg = with_planner_limits(given, planner);
   cfg.validate();
   const auto wall0 = std::chrono::steady_clock::now();
   Simulation sim(world, robot, cfg.sim, task.start);
   const RobotModel model = RobotModel::from_robot(robot);
   MpcTracker mpc(cfg.mpc);
   planner.reset();
+
+  // Built once, and only for a planner that asks for it (the world's mapped heights, as
+  // the global path sources get them).
+  std::optional<TerrainMap> prior;
+  if (planner.uses_prior_map()) prior.emplace(world.mapped_heights());
 
   const std::int64_t replan_every = steps_per(cfg.sim.physics_hz, cfg.replan_hz);
   const std::int64_t control_every = steps_per(cfg.sim.physics_hz, cfg.control_hz);
@@ -235,6 +262,7 @@ EpisodeResult run_episode(const World& world, const RobotSpec& robot, const Epis
       problem.goal_y = task.goal_y;
       problem.goal_yaw = task.goal_yaw;
       problem.global_path = task.global_path.get();
+      problem.prior_map = prior ? &*prior : nullptr;
       PlanResult plan;
       const auto w0 = std::chrono::steady_clock::now();
       try {
@@ -277,6 +305,8 @@ EpisodeResult run_episode(const World& world, const RobotSpec& robot, const Epis
         traj = tr;
         traj_t0 = t;
         rec.trajectory = tr;
+        rec.untraversable = untraversable_poses(tr, local, model);
+        if (rec.untraversable > 0) ++res.plans_untraversable;
       } else {
         // Keep tracking the previous plan, as a robot would; a planner that never
         // succeeds leaves the robot standing until the timeout.

@@ -104,7 +104,9 @@ EpisodeOutcome run_episode_job(const EpisodeJob& job) {
     }
   }
 
-  o.summary = episode_summary(o.result, task, job.config, job.world->contact, robot, p);
+  // The tracker's limits as the episode ran them (the planner's, unless mpc.limits = own).
+  const EpisodeConfig ran = planner.planner ? with_planner_limits(job.config, *planner.planner) : job.config;
+  o.summary = episode_summary(o.result, task, ran, job.world->contact, robot, p);
   if (o.own_status) {
     o.summary["status"] = *o.own_status;
     o.summary["success"] = false;

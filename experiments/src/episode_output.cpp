@@ -133,6 +133,7 @@ nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask
   m["stuck_detected_at_s"] = opt(r.stuck_at);
   m["replans"] = r.replans.size();
   m["plan_failures"] = r.plan_failures;
+  m["plans_untraversable"] = r.plans_untraversable;
   j["metrics"] = m;
 
   nlohmann::ordered_json c = to_json(cfg);

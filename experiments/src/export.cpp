@@ -27,7 +27,8 @@ const std::vector<std::pair<std::string, const char*>>& metric_columns() {
       {"upsilon_rad", "REAL"},           {"max_abs_roll_rad", "REAL"},          {"max_abs_pitch_rad", "REAL"},
       {"time_to_goal_s", "REAL"},        {"episode_time_s", "REAL"},            {"path_length_m", "REAL"},
       {"final_distance_to_goal_m", "REAL"}, {"min_stability_margin_rad", "REAL"}, {"time_h_zero_s", "REAL"},
-      {"stuck_detected_at_s", "REAL"},   {"replans", "INTEGER"},                {"plan_failures", "INTEGER"}};
+      {"stuck_detected_at_s", "REAL"},   {"replans", "INTEGER"},                {"plan_failures", "INTEGER"},
+      {"plans_untraversable", "INTEGER"}};
   return m;
 }
 

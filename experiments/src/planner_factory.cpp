@@ -12,9 +12,19 @@ namespace capbench {
 
 namespace {
 
+// Overrides without the "<name>." prefix, with `first` (a preset) applied before the rest.
+template <typename F>
+void apply_overrides(const std::vector<std::pair<std::string, std::string>>& overrides, std::size_t prefix,
+                     const std::string& first, F&& set) {
+  for (const auto& [key, value] : overrides)
+    if (key.substr(prefix) == first) set(key.substr(prefix), value);
+  for (const auto& [key, value] : overrides)
+    if (key.substr(prefix) != first) set(key.substr(prefix), value);
+}
+
 LocalPlannerInstance make_cap(const RobotSpec& robot, const std::vector<std::pair<std::string, std::string>>& overrides) {
   CapConfig cfg;
-  for (const auto& [key, value] : overrides) cfg.set(key.substr(4), value);  // after "cap."
+  apply_overrides(overrides, 4, "preset", [&](const std::string& k, const std::string& v) { cfg.set(k, v); });
   cfg.validate();
   const RobotModel model = RobotModel::preset(cfg.model, robot);
   model.validate();
@@ -26,25 +36,15 @@ LocalPlannerInstance make_cap(const RobotSpec& robot, const std::vector<std::pai
   return out;
 }
 
-// Overrides without the "<name>." prefix, with `first` (a preset) applied before the rest.
-template <typename F>
-void apply_overrides(const std::vector<std::pair<std::string, std::string>>& overrides, std::size_t prefix,
-                     const std::string& first, F&& set) {
-  for (const auto& [key, value] : overrides)
-    if (key.substr(prefix) == first) set(key.substr(prefix), value);
-  for (const auto& [key, value] : overrides)
-    if (key.substr(prefix) != first) set(key.substr(prefix), value);
-}
-
 // The baselines' resolved configs: every declared field under the key --set reads
 // (without the planner prefix), nested configs as sub-objects (putn's "tree",
 // uneven's "front"), TEB's preset among them.
-LocalPlannerInstance make_teb(const std::vector<std::pair<std::string, std::string>>& overrides) {
+LocalPlannerInstance make_teb(const RobotSpec& robot, const std::vector<std::pair<std::string, std::string>>& overrides) {
   TebPlannerConfig cfg;
   apply_overrides(overrides, 4, "preset", [&](const std::string& k, const std::string& v) { cfg.set(k, v); });
   cfg.validate();
   LocalPlannerInstance out;
-  out.planner = std::make_unique<TebPlanner>(cfg);
+  out.planner = std::make_unique<TebPlanner>(cfg, RobotModel::from_robot(robot));
   out.config = settings::to_json(settings::of(cfg));
   return out;
 }
@@ -82,7 +82,7 @@ LocalPlannerInstance make_local_planner(const std::string& name, const RobotSpec
                        "not a setting of planner '" + name + "' (use " + name + ".KEY, episode.KEY, sim.KEY or mpc.KEY)");
   }
   if (name == "cap") return make_cap(robot, overrides);
-  if (name == "teb") return make_teb(overrides);
+  if (name == "teb") return make_teb(robot, overrides);
   if (name == "putn") return make_putn(robot, overrides);
   if (name == "uneven") return make_uneven(robot, overrides);
   std::string known;

@@ -209,6 +209,8 @@ class CapsizeHook final : public TebTermHook {
 void CapConfig::fields(settings::Visitor& v) {
   using settings::closed;
   constexpr double inf = std::numeric_limits<double>::infinity();
+  v.choice("preset", preset_name, preset_names(),
+           settings::described("the settings the others start from: capbench's CAP or the paper's form"));
   teb.fields(v);
   v.number("w_capsize", w_capsize, closed("1/rad^2", 0, inf, "gamma_Theta of Eq. 19: weight of f_theta"));
   v.number("none_penalty", none_penalty,
@@ -223,7 +225,7 @@ void CapConfig::fields(settings::Visitor& v) {
            closed("rad", 0, 1.5, "segments rising within this of the limit get the segment rise term"));
   v.flag("segment_terms", segment_terms,
          settings::described("f_theta and the tilt excess also at every segment's midpoint"));
-  v.number("goal_margin", goal_margin, closed("m", 0, inf, "a goal outside the local map is clamped this far inside"));
+  goal.fields(v);
   gnf.fields(v);
   v.choice("model", model, {"contact", "paper"},
            settings::described("robot model [w, l, h]: the contact rectangle or the paper's body size"));
@@ -239,7 +241,26 @@ void CapConfig::validate() const {
   settings::validate(settings::of(*this), "<config>", "cap.");
 }
 
+CapConfig CapConfig::preset(const std::string& name) {
+  CapConfig c;
+  if (name == "capbench") return c;
+  if (name == "paper") {
+    c.preset_name = name;
+    c.teb.w_velocity = 2.0;
+    c.teb.w_acceleration = 1.0;
+    c.tip_margin = 0.0;
+    c.w_tilt_excess = 0.0;
+    c.w_segment_rise = 0.0;
+    return c;
+  }
+  throw InputError("<cli>", "cap.preset", "unknown preset '" + excerpt(name) + "' (known: capbench, paper)");
+}
+
 void CapConfig::set(const std::string& key, const std::string& value) {
+  if (key == "preset") {
+    *this = preset(value);
+    return;
+  }
   const auto [k, v] = teb_setting_alias(key, value, "cap.");
   settings::set_validated(*this, k, v, "cap.");
 }
@@ -285,15 +306,13 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
   const GroundNormalField field(*pb.map, cfg_.gnf);
   field_ms_ = ms_since(t0);
 
-  // A goal beyond the local map becomes the point where the line robot -> goal leaves
-  // it (goal_margin inside the edge), heading free.
-  const LocalGoal lg = clamp_goal_to_map(*pb.map, s.pose, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin);
+  const LocalGoal lg = choose_local_goal(pb, cfg_.goal, model_);
   local_goal_ = lg.goal;
   goal_clamped_ = lg.clamped;
-  const bool yaw_fixed = pb.goal_yaw.has_value() && !goal_clamped_;
+  const bool yaw_fixed = lg.heading_fixed;
 
   const auto t1 = std::chrono::steady_clock::now();
-  core_.initialise(s, local_goal_, yaw_fixed);
+  core_.initialise(s, local_goal_, yaw_fixed, lg.way);
   CapsizeHook hook(field, model_, cfg_);
   const TebSolveInfo info = core_.optimise(pb, yaw_fixed, cfg_.w_capsize > 0.0 ? &hook : nullptr);
   solve_ms_ = ms_since(t1);

@@ -15,6 +15,8 @@ void MpcConfig::fields(settings::Visitor& v) {
   using settings::above;
   using settings::closed;
   constexpr double kBig = 1e9;  // weights: any finite, non-negative value
+  v.choice("limits", limits, {"planner", "own"},
+           settings::described("planner: v_max, v_min, omega_max, accel_max are the planner's limits; own: as set"));
   v.integer("horizon", horizon, closed("", 1, 200, "prediction steps N"));
   v.number("dt", dt, above("s", 0, 10, "prediction step T"));
   v.number("q_xy", q_xy, closed("1/m^2", 0, kBig, "weight of the position error"));
@@ -29,6 +31,14 @@ void MpcConfig::fields(settings::Visitor& v) {
   v.number("yaw_accel_max", yaw_accel_max, above("rad/s^2", 0, 200, "|domega/dt| bound"));
   v.number("rate_weight", rate_weight, closed("", 0, kBig, "weight of the rate hinge beyond the first step"));
   v.integer("max_iterations", max_iterations, closed("", 1, 1000, "Ceres iterations per solve"));
+}
+
+void MpcConfig::take_limits(const MotionLimits& l) {
+  if (limits != "planner") return;
+  v_max = l.v_max;
+  v_min = -l.v_max_backwards;
+  omega_max = l.omega_max;
+  accel_max = l.a_max;
 }
 
 void MpcConfig::validate(const std::string& file, const std::string& prefix) const {

@@ -7,7 +7,11 @@
 
 namespace capbench {
 
-Pose3 map_se2_to_se3(const Pose2& pose, const GroundNormalField& field, const RobotModel& m) {
+namespace {
+
+// Eq. 9 with the terrain height at (x, y) from `height`.
+template <typename Height>
+Pose3 from_contacts(const Pose2& pose, const Height& height, const RobotModel& m) {
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   const Eigen::Vector2d fwd(c, s), left(-s, c);
   std::array<Eigen::Vector3d, 4> pts;
@@ -15,7 +19,7 @@ Pose3 map_se2_to_se3(const Pose2& pose, const GroundNormalField& field, const Ro
   for (double a : {0.5, -0.5}) {
     for (double b : {0.5, -0.5}) {
       const Eigen::Vector2d q = Eigen::Vector2d(pose.x, pose.y) + a * m.l * fwd + b * m.w * left;
-      pts[static_cast<std::size_t>(k++)] = Eigen::Vector3d(q.x(), q.y(), field.at(q.x(), q.y()).z);
+      pts[static_cast<std::size_t>(k++)] = Eigen::Vector3d(q.x(), q.y(), height(q.x(), q.y()));
     }
   }
   // SVD plane fit of the contact points: the normal is the direction of least spread.
@@ -35,7 +39,7 @@ Pose3 map_se2_to_se3(const Pose2& pose, const GroundNormalField& field, const Ro
   const Eigen::Vector3d bx = (Eigen::Vector3d::UnitZ().cross(b_yaw)).cross(bz).normalized();
   const Eigen::Vector3d by = bz.cross(bx);
   Pose3 out;
-  out.p = Eigen::Vector3d(pose.x, pose.y, field.at(pose.x, pose.y).z);
+  out.p = Eigen::Vector3d(pose.x, pose.y, height(pose.x, pose.y));
   out.R.col(0) = bx;
   out.R.col(1) = by;
   out.R.col(2) = bz;
@@ -43,6 +47,16 @@ Pose3 map_se2_to_se3(const Pose2& pose, const GroundNormalField& field, const Ro
   out.pitch = std::asin(std::clamp(-out.R(2, 0), -1.0, 1.0));
   out.roll = std::atan2(out.R(2, 1), out.R(2, 2));
   return out;
+}
+
+}  // namespace
+
+Pose3 map_se2_to_se3(const Pose2& pose, const GroundNormalField& field, const RobotModel& m) {
+  return from_contacts(pose, [&](double x, double y) { return field.at(x, y).z; }, m);
+}
+
+Pose3 map_se2_to_se3(const Pose2& pose, const TerrainMap& map, const RobotModel& m) {
+  return from_contacts(pose, [&](double x, double y) { return map.height(x, y); }, m);
 }
 
 }  // namespace capbench

@@ -48,7 +48,8 @@ void TebConfig::fields(settings::Visitor& v) {
            closed("", 0, 1, "hinge margin: a bound b is penalised from b - epsilon on (units of each bound)"));
   v.number("min_obstacle_dist", min_obstacle_dist,
            closed("m", 0, 10, "clearance from the robot centre to the nearest obstacle sample centre"));
-  v.number("via_spacing", via_spacing, above("m", 0, 100, "spacing of via points taken from the global path"));
+  v.number("via_spacing", via_spacing,
+           closed("m", 0, 100, "spacing of via points taken from the global path (0: no via points)"));
   v.number("w_time", w_time, above("", 0, inf, "weight of the total time"));
   v.number("w_kinematics_nh", w_kinematics_nh, above("", 0, inf, "weight of the non-holonomic kinematics"));
   v.number("w_kinematics_forward", w_kinematics_forward, closed("", 0, inf, "weight of driving forward"));
@@ -167,7 +168,8 @@ TimedTrajectory Band::to_trajectory() const {
 
 TebCore::TebCore(const TebConfig& config) : cfg_(config) { cfg_.validate("teb"); }
 
-void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_yaw_fixed) {
+void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_yaw_fixed,
+                         const std::vector<Pose2>& way) {
   const bool jumped = std::hypot(goal.x - last_goal_x_, goal.y - last_goal_y_) > cfg_.goal_jump;
   last_goal_x_ = goal.x;
   last_goal_y_ = goal.y;
@@ -200,11 +202,32 @@ void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_y
     if (goal_yaw_fixed) last[2] = goal.yaw;
     if (band_.size() >= 2) return;
   }
-  // LineToGoal: poses on the straight line, placed at equal time gaps (about dt_ref)
-  // of a trapezoidal speed profile inside the limits (from the robot's speed up to
-  // v_max - epsilon, down to standstill at the goal). LM then starts from a feasible
-  // band that resizing leaves alone, so a few iterations suffice.
-  const double d = std::hypot(goal.x - state.pose.x, goal.y - state.pose.y);
+  // LineToGoal, or with `way` the polyline robot -> way -> goal (TEB's initialisation
+  // on the global plan): poses at equal time gaps (about dt_ref) of a trapezoidal speed
+  // profile inside the limits (from the robot's speed up to v_max - epsilon, down to
+  // standstill at the goal), along the line or polyline, each headed along its
+  // segment. LM then starts from a feasible band that resizing leaves alone, so a few
+  // iterations suffice.
+  std::vector<std::array<double, 2>> line{{state.pose.x, state.pose.y}};
+  for (const Pose2& w : way)
+    if (std::hypot(w.x - line.back()[0], w.y - line.back()[1]) > 1e-6) line.push_back({w.x, w.y});
+  if (std::hypot(goal.x - line.back()[0], goal.y - line.back()[1]) > 1e-6 || line.size() == 1)
+    line.push_back({goal.x, goal.y});
+  else
+    line.back() = {goal.x, goal.y};
+  std::vector<double> arc{0.0};  // arc length at each vertex
+  for (std::size_t k = 1; k < line.size(); ++k)
+    arc.push_back(arc.back() + std::hypot(line[k][0] - line[k - 1][0], line[k][1] - line[k - 1][1]));
+  const double d = arc.back();
+  // The point and the segment direction at arc length s.
+  const auto along = [&](double s) -> std::array<double, 3> {
+    std::size_t k = 1;
+    while (k + 1 < line.size() && arc[k] < s) ++k;
+    const double len = arc[k] - arc[k - 1];
+    const double f = len > 1e-12 ? std::clamp((s - arc[k - 1]) / len, 0.0, 1.0) : 1.0;
+    const double dx = line[k][0] - line[k - 1][0], dy = line[k][1] - line[k - 1][1];
+    return {line[k - 1][0] + f * dx, line[k - 1][1] + f * dy, len > 1e-12 ? std::atan2(dy, dx) : dir};
+  };
   const double vc = cfg_.v_max - cfg_.penalty_epsilon, ac = cfg_.a_max - cfg_.penalty_epsilon;
   const double v0 = std::clamp(state.v, 0.0, vc);
   double vp = vc;  // peak speed
@@ -227,12 +250,15 @@ void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_y
   const double dt = d > 1e-9 ? std::max(kMinDt, T / segments) : cfg_.dt_ref;
   band_ = {};
   for (int i = 0; i <= segments; ++i) {
-    const double f = d > 1e-9 ? (i == segments ? 1.0 : s_of(i * dt) / d) : static_cast<double>(i) / segments;
-    double yaw = dir;
-    if (i == 0) yaw = state.pose.yaw;
-    if (i == segments && goal_yaw_fixed) yaw = goal.yaw;
-    band_.poses.push_back(
-        {state.pose.x + f * (goal.x - state.pose.x), state.pose.y + f * (goal.y - state.pose.y), yaw});
+    const double s = d > 1e-9 ? (i == segments ? d : s_of(i * dt)) : 0.0;
+    std::array<double, 3> q = along(s);
+    if (d <= 1e-9) {
+      const double f = static_cast<double>(i) / segments;
+      q = {state.pose.x + f * (goal.x - state.pose.x), state.pose.y + f * (goal.y - state.pose.y), dir};
+    }
+    if (i == 0) q[2] = state.pose.yaw;
+    if (i == segments && goal_yaw_fixed) q[2] = goal.yaw;
+    band_.poses.push_back(q);
   }
   band_.dt.assign(static_cast<std::size_t>(segments), dt);
 }
@@ -287,7 +313,7 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
   // Via points: the global path resampled every via_spacing, from the sample nearest
   // the robot to the one nearest the (local) goal.
   std::vector<Eigen::Vector2d> vias;
-  if (pb.global_path && pb.global_path->poses.size() >= 2) {
+  if (c.via_spacing > 0.0 && pb.global_path && pb.global_path->poses.size() >= 2) {
     const auto& gp = pb.global_path->poses;
     std::vector<Eigen::Vector2d> pts;
     double acc = 0.0;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "capbench/baselines/teb_planner.hpp"
+#include "capbench/planners/cap_planner.hpp"
 #include "capbench/planners/teb_terms.hpp"
 #include "capbench/worlds/error.hpp"
 #include "local_world.hpp"
@@ -180,7 +181,7 @@ TEST(TebPlanner, KeepsClearOfTreesBesideTheLine) {
   EXPECT_GT(min_clearance(map, r.trajectory), 0.4);
 }
 
-TEST(TebPlanner, ViaPointsPullTheBandOntoTheGlobalPath) {
+TEST(TebPlanner, WithAGlobalPathTheBandFollowsItAndEndsOnIt) {
   const TerrainMap map = forest_map(-4, -4, 12, {});
   // A detour through (3, 1.5).
   GlobalPath gp;
@@ -193,17 +194,44 @@ TEST(TebPlanner, ViaPointsPullTheBandOntoTheGlobalPath) {
   TebPlanner plain;
   const PlanResult a = plain.plan(pb);
   pb.global_path = &gp;
-  TebPlanner via;
-  const PlanResult b = via.plan(pb);
+  TebPlanner along;
+  const PlanResult b = along.plan(pb);
   ASSERT_EQ(a.status, PlanStatus::kOk);
   ASSERT_EQ(b.status, PlanStatus::kOk);
   double ya = 0.0, yb = 0.0;
   for (const auto& p : a.trajectory.poses) ya = std::max(ya, p.y);
   for (const auto& p : b.trajectory.poses) yb = std::max(yb, p.y);
   EXPECT_LT(ya, 0.02);
-  // Via weight 1 against time and kinematics (1 and 1000): pulled only part of the
-  // way (measured 0.08 m of the 1.5 m detour) -- TEB's default behaviour.
-  EXPECT_GT(yb, ya + 0.04);
+  // The local goal is the path's point 3 m of arc ahead, held with the path's heading;
+  // the band, initialised along the path, ends there.
+  const Pose2& g = along.local_goal();
+  double arc = 0.0;
+  std::size_t k = 0;
+  while (k + 1 < gp.poses.size() &&
+         arc + std::hypot(gp.poses[k + 1].x - gp.poses[k].x, gp.poses[k + 1].y - gp.poses[k].y) < 3.0) {
+    arc += std::hypot(gp.poses[k + 1].x - gp.poses[k].x, gp.poses[k + 1].y - gp.poses[k].y);
+    ++k;
+  }
+  EXPECT_GT(g.x, gp.poses[k].x - 1e-9);
+  EXPECT_LT(g.x, gp.poses[k + 1].x + 1e-9);
+  EXPECT_NEAR(g.y, 1.5 * std::sin(M_PI * g.x / 6.0), 0.01);
+  EXPECT_NEAR(b.trajectory.poses.back().x, g.x, 1e-9);
+  EXPECT_NEAR(b.trajectory.poses.back().yaw, g.yaw, 1e-9);
+  EXPECT_GT(yb, 1.3);
+  // Line mode with via points every 0.5 m (the CAP authors' setting): the band starts
+  // on the chord to the clamped goal, and the via weight 1 against time and
+  // kinematics (1 and 1000) pulls it only part of the way (measured 0.51 m of the
+  // 1.5 m detour, with BandLm) -- the previous default.
+  TebPlannerConfig line;
+  line.set("local_goal", "line");
+  line.set("via_spacing", "0.5");
+  TebPlanner via(line);
+  const PlanResult c = via.plan(pb);
+  ASSERT_EQ(c.status, PlanStatus::kOk);
+  double yc = 0.0;
+  for (const auto& p : c.trajectory.poses) yc = std::max(yc, p.y);
+  EXPECT_GT(yc, ya + 0.04);
+  EXPECT_LT(yc, 1.0);
 }
 
 TEST(TebPlanner, WarmStartPrunesPosesBehindTheRobot) {
@@ -304,9 +332,9 @@ TEST(TebPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   TebPlannerConfig c;
   const auto keys = settings::keys(settings::of(c), "");
   const std::size_t teb_keys = settings::keys(settings::of(c.teb), "").size();
-  EXPECT_EQ(keys.size(), 1u + teb_keys + 2u);
+  EXPECT_EQ(keys.size(), 1u + teb_keys + 4u);
   EXPECT_EQ(keys.front(), "preset");  // first, so that the saved keys set in order rebuild the config
-  for (const char* k : {"dt_ref", "solver", "goal_margin", "goal_search_m"})
+  for (const char* k : {"dt_ref", "solver", "local_goal", "lookahead_m", "goal_margin", "goal_search_m"})
     EXPECT_TRUE(testing::has_key(keys, k)) << k;
   testing::expect_unknown_key([&] { c.set("dt_reff", "0.3"); }, "teb.dt_reff");
   try {
@@ -323,8 +351,8 @@ TEST(TebPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   EXPECT_EQ(c.preset_name, "scout");
   EXPECT_EQ(c.teb.w_obstacle, 100.0);
   // The old spelling of the solver.
-  c.set("band_lm", "1");
-  EXPECT_EQ(c.teb.solver, TebSolver::kBandLm);
+  c.set("band_lm", "0");
+  EXPECT_EQ(c.teb.solver, TebSolver::kCeres);
   try {
     c.set("band_lm", "yes");
     FAIL();
@@ -340,7 +368,80 @@ TEST(TebPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   const auto j = settings::to_json(settings::of(TebPlannerConfig{}));
   EXPECT_EQ(j["preset"], "default");
   EXPECT_EQ(j["w_velocity"], 2.0);
-  EXPECT_EQ(j["solver"], "ceres");
+  EXPECT_EQ(j["solver"], "band_lm");
+  EXPECT_EQ(j["via_spacing"], 0.0);
+  EXPECT_EQ(j["local_goal"], "path");
+}
+
+// Table I's ablation: "CAP (paper)" without its capsizing term is the TEB baseline, so
+// the two rows differ by that term alone. Same band, bitwise, on a tilted plane with
+// trees and a curved global path (the via points set alike: TEB's default has none,
+// the CAP authors' have one every 0.5 m).
+TEST(TebPlanner, CapsPaperFormWithoutTheCapsizingTermIsTeb) {
+  const TerrainMap map = forest_map(-4, -4, 12, {{2.0, 0.6, 0.15}, {4.0, -0.8, 0.15}}, 0.2);
+  GlobalPath gp;
+  for (int i = 0; i <= 60; ++i) gp.poses.push_back({0.1 * i, 1.0 * std::sin(M_PI * 0.1 * i / 6.0), 0.0});
+  gp.spacing = 0.1;
+  PlanningProblem pb = problem(map, 6.0, 0.0);
+  pb.global_path = &gp;
+  CapConfig cc = CapConfig::preset("paper");
+  cc.w_capsize = 0.0;
+  cc.teb.via_spacing = 0.0;
+  CapPlanner cap(RobotModel{}, cc);
+  TebPlanner teb;
+  for (int replan = 0; replan < 3; ++replan) {
+    const PlanResult a = cap.plan(pb), b = teb.plan(pb);
+    ASSERT_EQ(a.status, PlanStatus::kOk);
+    ASSERT_EQ(b.status, PlanStatus::kOk);
+    ASSERT_EQ(a.trajectory.poses.size(), b.trajectory.poses.size());
+    for (std::size_t k = 0; k < a.trajectory.poses.size(); ++k) {
+      EXPECT_EQ(a.trajectory.poses[k].x, b.trajectory.poses[k].x) << replan << " " << k;
+      EXPECT_EQ(a.trajectory.poses[k].y, b.trajectory.poses[k].y) << replan << " " << k;
+      EXPECT_EQ(a.trajectory.poses[k].yaw, b.trajectory.poses[k].yaw) << replan << " " << k;
+    }
+    EXPECT_EQ(a.trajectory.dt, b.trajectory.dt);
+    pb.state.pose = a.trajectory.at_time(0.5);  // warm starts too
+  }
+  // With the capsizing term back the bands differ (the plane is tilted 0.2 rad, within
+  // CAP's reach only where f_theta acts; a check that the comparison can fail).
+  CapConfig with = CapConfig::preset("paper");
+  with.teb.via_spacing = 0.0;
+  with.tip_margin = 0.4;
+  CapPlanner cap2(RobotModel{}, with);
+  TebPlanner teb2;
+  pb.state.pose = {0.0, 0.0, 0.0};
+  const PlanResult c = cap2.plan(pb), d = teb2.plan(pb);
+  bool differ = c.trajectory.poses.size() != d.trajectory.poses.size();
+  for (std::size_t k = 0; !differ && k < c.trajectory.poses.size(); ++k)
+    differ = c.trajectory.poses[k].yaw != d.trajectory.poses[k].yaw;
+  EXPECT_TRUE(differ);
+}
+
+TEST(CapPreset, PaperIsEq8OnTebsWeights) {
+  const CapConfig p = CapConfig::preset("paper");
+  const TebPlannerConfig t;
+  EXPECT_EQ(p.preset_name, "paper");
+  EXPECT_EQ(p.tip_margin, 0.0);
+  EXPECT_EQ(p.w_tilt_excess, 0.0);
+  EXPECT_EQ(p.w_segment_rise, 0.0);
+  EXPECT_EQ(p.model, "contact");
+  // Every TEB setting but the via points is TEB's.
+  TebConfig a = p.teb, b = t.teb;
+  a.via_spacing = b.via_spacing = 0.0;
+  EXPECT_EQ(settings::to_json(settings::of(a)).dump(), settings::to_json(settings::of(b)).dump());
+  EXPECT_EQ(p.teb.via_spacing, 0.5);
+  // capbench's CAP is the default; a preset replaces the whole config, like TEB's.
+  CapConfig c;
+  EXPECT_EQ(c.preset_name, "capbench");
+  c.set("w_capsize", "3");
+  c.set("preset", "paper");
+  EXPECT_EQ(settings::to_json(settings::of(c)).dump(), settings::to_json(settings::of(p)).dump());
+  try {
+    c.set("preset", "fast");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "cap.preset");
+  }
 }
 
 }  // namespace

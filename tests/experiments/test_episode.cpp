@@ -68,6 +68,7 @@ LocalPlannerInstance cap(const RobotSpec& robot, std::vector<std::pair<std::stri
 class ThrowingPlanner final : public LocalPlanner {
  public:
   std::string name() const override { return "throws"; }
+  MotionLimits limits() const override { return {0.8, 0.3, 1.0, 1.0}; }
   PlanResult plan(const PlanningProblem&) override { throw std::runtime_error("solver exploded"); }
   void reset() override {}
 };
@@ -75,6 +76,7 @@ class ThrowingPlanner final : public LocalPlanner {
 class NanPlanner final : public LocalPlanner {
  public:
   std::string name() const override { return "nan"; }
+  MotionLimits limits() const override { return {0.8, 0.3, 1.0, 1.0}; }
   PlanResult plan(const PlanningProblem& p) override {
     PlanResult r;
     r.status = PlanStatus::kOk;
@@ -90,6 +92,7 @@ class LinePlanner final : public LocalPlanner {
  public:
   explicit LinePlanner(double speed) : speed_(speed) {}
   std::string name() const override { return "line"; }
+  MotionLimits limits() const override { return {0.8, 0.3, 1.0, 1.0}; }
   PlanResult plan(const PlanningProblem& p) override {
     if (!have_) heading_ = p.state.pose.yaw, have_ = true;
     PlanResult r;
@@ -343,6 +346,50 @@ TEST(Episode, BodyUpMatchesTheZyxConvention) {
   const Eigen::Vector3d b = body_up(0.3, 0.0, kPi / 2);
   EXPECT_NEAR(b.x(), std::sin(0.3), 1e-12);
   EXPECT_NEAR(b.norm(), 1.0, 1e-12);
+}
+
+
+// Eq. 8 on the Scout's contacts (h 0.35, track 0.583, wheelbase 0.498): on a 37 deg
+// plane a pose headed up the fall line tips (pitch limit atan(0.249/0.35) = 35.4 deg),
+// one headed across it stands (roll limit atan(0.2915/0.35) = 39.8 deg); a pose off
+// the map counts too.
+TEST(Untraversable, PosesOutsideTheTraversableSetAreCounted) {
+  const World w = plane_world(10, 10, 37.0);
+  const TerrainMap map(w.ground);
+  const RobotModel m;
+  TimedTrajectory up, across;
+  for (int k = 0; k < 4; ++k) {
+    up.poses.push_back({3.0 + 0.5 * k, 5.0, 0.0});
+    across.poses.push_back({5.0, 3.0 + 0.5 * k, M_PI / 2});
+  }
+  up.dt.assign(3, 0.5);
+  across.dt.assign(3, 0.5);
+  EXPECT_EQ(untraversable_poses(up, map, m), 4);
+  EXPECT_EQ(untraversable_poses(across, map, m), 0);
+  across.poses.back().x = 11.0;  // off the map
+  EXPECT_EQ(untraversable_poses(across, map, m), 1);
+  // At 34 deg both headings stand.
+  const World gentle = plane_world(10, 10, 34.0);
+  EXPECT_EQ(untraversable_poses(up, TerrainMap(gentle.ground), m), 0);
+}
+
+// The tracker drives under the planner's limits unless mpc.limits = own.
+TEST(TrackerLimits, ThePlannersByDefaultTheirOwnWhenAsked) {
+  const RobotSpec robot = scout();
+  const auto cap = make_local_planner("cap", robot, {{"cap.a_max", "0.5"}, {"cap.v_max", "0.7"}});
+  EpisodeConfig cfg;
+  EXPECT_EQ(cfg.mpc.limits, "planner");
+  const EpisodeConfig r = with_planner_limits(cfg, *cap.planner);
+  EXPECT_EQ(r.mpc.accel_max, 0.5);
+  EXPECT_EQ(r.mpc.v_max, 0.7);
+  EXPECT_EQ(r.mpc.v_min, -0.2);  // CAP's v_max_backwards
+  EXPECT_EQ(r.mpc.omega_max, 1.0);
+  const auto putn = make_local_planner("putn", robot, {});
+  EXPECT_EQ(with_planner_limits(cfg, *putn.planner).mpc.v_min, 0.0);  // forward only
+  cfg.mpc.limits = "own";
+  const EpisodeConfig own = with_planner_limits(cfg, *cap.planner);
+  EXPECT_EQ(own.mpc.accel_max, MpcConfig{}.accel_max);
+  EXPECT_EQ(own.mpc.v_min, MpcConfig{}.v_min);
 }
 
 }  // namespace

@@ -41,6 +41,7 @@ class FaultPlanner : public LocalPlanner {
   enum class Mode { kOk, kThrow, kNan, kHang };
   explicit FaultPlanner(Mode m) : mode_(m) {}
   std::string name() const override { return "fault"; }
+  MotionLimits limits() const override { return {0.8, 0.3, 1.0, 1.0}; }
   void reset() override {}
   PlanResult plan(const PlanningProblem& p) override {
     if (mode_ == Mode::kThrow) throw std::runtime_error("injected planner exception");

@@ -152,7 +152,7 @@ TEST(CapPlanner, GoalBeyondTheLocalMapIsClampedToItsEdge) {
   const auto r = p.plan(pb);
   ASSERT_EQ(r.status, PlanStatus::kOk);
   EXPECT_TRUE(p.goal_clamped());
-  EXPECT_NEAR(p.local_goal().x, 8 - CapConfig{}.goal_margin, 1e-9);
+  EXPECT_NEAR(p.local_goal().x, 8 - CapConfig{}.goal.margin, 1e-9);
   EXPECT_NEAR(r.trajectory.poses.back().x, p.local_goal().x, 1e-9);
 }
 

@@ -90,6 +90,8 @@ struct PutnConfig {
 
 class PutnPlanner final : public LocalPlanner {
  public:
+  // Forward only (its NMPC bounds v to [0, v_max]).
+  MotionLimits limits() const override { return {cfg_.nmpc.v_max, 0.0, cfg_.nmpc.a_max, cfg_.nmpc.omega_max}; }
   PutnPlanner(const RobotSpec& robot, const PutnConfig& config = {});
   ~PutnPlanner() override;
 

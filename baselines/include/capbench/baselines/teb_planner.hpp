@@ -52,7 +52,9 @@ struct TebPlannerConfig {
   // TEB's own soft constraints do.
   static TebConfig teb_defaults();
   TebConfig teb = teb_defaults();
-  double goal_margin = 0.3;  // [m] goals outside the local map are clamped this far inside
+  // teb_local_planner's local goal: on the global path 3 m ahead, the band initialised
+  // along the path, the goal heading the path's (local_goal.hpp).
+  LocalGoalConfig goal;
   // [m] a clamped goal closer to an obstacle than min_obstacle_dist moves to the nearest
   // sample clear of it within this radius (baseline_util::free_goal_candidates). A band
   // ending inside a trunk threads it, and at the trunk's centre the obstacle term has
@@ -77,7 +79,7 @@ struct TebPlannerConfig {
 
   // Every field, once (settings.hpp): preset first (so that setting the saved keys in
   // order rebuilds the config), the TebConfig fields under CAP's keys (teb.dt_ref, ...),
-  // goal_margin, goal_search_m.
+  // local_goal, lookahead_m, goal_margin, goal_search_m.
   void fields(settings::Visitor& v);
   // KEY=VALUE without "teb.", validated; "preset" replaces the config by preset(VALUE),
   // "band_lm" is the old spelling of "solver". Throws InputError("<cli>", "teb.KEY", rule).
@@ -88,11 +90,15 @@ struct TebPlannerConfig {
 
 class TebPlanner final : public LocalPlanner {
  public:
-  explicit TebPlanner(const TebPlannerConfig& config = {});
+  // model: the robot for the local goal's standable test (local_goal.hpp).
+  explicit TebPlanner(const TebPlannerConfig& config = {}, const RobotModel& model = RobotModel{});
 
   std::string name() const override { return "teb"; }
   PlanResult plan(const PlanningProblem& problem) override;
   void reset() override { core_.reset(); }
+  MotionLimits limits() const override {
+    return {cfg_.teb.v_max, cfg_.teb.v_max_backwards, cfg_.teb.a_max, cfg_.teb.omega_max};
+  }
 
   const TebPlannerConfig& config() const { return cfg_; }
   const TebCore& core() const { return core_; }
@@ -100,6 +106,7 @@ class TebPlanner final : public LocalPlanner {
 
  private:
   TebPlannerConfig cfg_;
+  RobotModel model_;
   TebCore core_;
   Pose2 local_goal_;
 };

@@ -71,6 +71,9 @@ class UnevenPlanner final : public LocalPlanner {
   std::string name() const override { return "uneven"; }
   PlanResult plan(const PlanningProblem& problem) override;
   void reset() override;
+  MotionLimits limits() const override {
+    return {cfg_.teb.v_max, cfg_.teb.v_max_backwards, cfg_.teb.a_max, cfg_.teb.omega_max};
+  }
 
   const UnevenConfig& config() const { return cfg_; }
   // The stored plan (absolute, from the time it was made) and how many plans were made.

@@ -88,7 +88,16 @@ struct ReplanRecord {
   double t = 0.0;  // [s] simulated time of the plan
   PlanStatus status = PlanStatus::kNoSolution;
   TimedTrajectory trajectory;  // empty unless status is ok
+  // Poses of an ok plan outside the traversable set (untraversable_poses()).
+  int untraversable = 0;
 };
+
+// The poses of `traj` the robot could not hold, judged on the local map it was planned
+// on: off the map, on an obstacle sample, or headed where Eq. 8 (the robot's contact
+// rectangle, no margin, the contact plane of Eq. 9 from the map's heights) says it
+// tips. The planner's own status says nothing of this: a plan can be `ok` and leave
+// the traversable set.
+int untraversable_poses(const TimedTrajectory& traj, const TerrainMap& map, const RobotModel& model);
 
 struct EpisodeResult {
   EpisodeStatus status = EpisodeStatus::kTimeout;
@@ -98,6 +107,7 @@ struct EpisodeResult {
   int log_every = 1;          // timeseries.csv keeps every log_every-th sample
   std::vector<ReplanRecord> replans;
   int plan_failures = 0;      // plans with a status other than ok (tracking went on)
+  int plans_untraversable = 0;  // ok plans with a pose outside the traversable set
   std::vector<double> plan_latency_ms;  // wall clock, one per replan
   std::vector<double> mpc_latency_ms;   // wall clock, one per control step
   double wall_time_s = 0.0;
@@ -113,6 +123,10 @@ struct EpisodeResult {
 
   bool success() const { return status == EpisodeStatus::kReached; }
 };
+
+// `cfg` with the tracker's limits resolved for `planner` (MpcConfig::take_limits): what
+// run_episode runs and what the summary records.
+EpisodeConfig with_planner_limits(const EpisodeConfig& cfg, const LocalPlanner& planner);
 
 // Runs one episode with `planner` (reset first). Throws InputError for an invalid
 // config or an infeasible start (off the map, inside a tree); everything that goes

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "capbench/planners/ground_normal_field.hpp"
+#include "capbench/planners/local_goal.hpp"
 #include "capbench/planners/robot_model.hpp"
 #include "capbench/planners/teb_core.hpp"
 #include "capbench/planners/types.hpp"
@@ -25,6 +26,8 @@ class YamlReader;
 TebConfig cap_teb_defaults();
 
 struct CapConfig {
+  // "capbench" (the defaults below) or "paper": the paper's form of CAP (preset()).
+  std::string preset_name = "capbench";
   TebConfig teb = cap_teb_defaults();  // keys without prefix: cap.dt_ref, cap.v_max, ...
   GroundNormalFieldConfig gnf;   // cap.variogram_range_cells
   // gamma_Theta of Eq. 19 [1/rad^2]. Chosen on the 37 deg plane test (results/NOTES.md).
@@ -55,19 +58,29 @@ struct CapConfig {
   // false (default): at the poses only, as the paper writes Eq. 19. Off by default: no
   // measured gain, twice the solve time (results/NOTES.md).
   bool segment_terms = false;
-  // Goals outside the local map are clamped to `goal_margin` [m] inside its edge.
-  double goal_margin = 0.3;
+  // The local goal (local_goal.hpp): TEB's, on the global path where there is one.
+  LocalGoalConfig goal;
 
   // The robot model [w, l, h] the planner uses: "contact" (the robot file's contact
   // rectangle) or "paper" (the paper's body size; robot_model.hpp).
   std::string model = "contact";
 
+  // "capbench": the defaults above. "paper": CAP as the paper writes it, on TEB's own
+  // weights (TebPlannerConfig's: velocity 2, acceleration 1) and solver: Eq. 8 exactly
+  // (tip_margin 0), f_theta alone (no tilt-excess or segment-rise term, our
+  // additions), the contact model (cap.model = paper gives the paper's body size).
+  // Throws InputError("<cli>", "cap.preset", ...) for another name.
+  static CapConfig preset(const std::string& name);
+  static std::vector<std::string> preset_names() { return {"capbench", "paper"}; }
+
   // Every field above (TebConfig's and the normal field's without a prefix of their
-  // own: cap.dt_ref, cap.variogram_range_cells), once.
+  // own: cap.dt_ref, cap.variogram_range_cells), once; preset first, so that setting
+  // the saved keys in order rebuilds the config.
   void fields(settings::Visitor& v);
 
   // --set KEY=VALUE; KEY as above without "cap." (cap.band_lm = 0 | 1 is read as
-  // cap.solver = ceres | band_lm, the spelling of the previous release). Throws
+  // cap.solver = ceres | band_lm, the spelling of the previous release; "preset"
+  // replaces the whole config by preset(VALUE)). Throws
   // InputError("<cli>", "cap.KEY", rule) for an unknown key or a bad value.
   void set(const std::string& key, const std::string& value);
   // Throws InputError("<config>", "cap.<field>", rule).
@@ -97,6 +110,9 @@ class CapPlanner final : public LocalPlanner {
   std::string name() const override { return "cap"; }
   PlanResult plan(const PlanningProblem& problem) override;
   void reset() override;
+  MotionLimits limits() const override {
+    return {cfg_.teb.v_max, cfg_.teb.v_max_backwards, cfg_.teb.a_max, cfg_.teb.omega_max};
+  }
 
   const std::vector<CapPoseInfo>& diagnostics() const { return diag_; }
   const CapConfig& config() const { return cfg_; }
@@ -104,8 +120,8 @@ class CapPlanner final : public LocalPlanner {
   // Timings of the last plan [ms]: normal field construction and optimisation.
   double field_ms() const { return field_ms_; }
   double solve_ms() const { return solve_ms_; }
-  // The goal the last plan aimed at: the problem's goal, or its clamp to the local map
-  // (goal_margin inside the edge, on the line from the robot) when it lay outside.
+  // The goal the last plan aimed at: the problem's goal, or the local goal of
+  // local_goal.hpp when it lay beyond the lookahead or the map.
   const Pose2& local_goal() const { return local_goal_; }
   bool goal_clamped() const { return goal_clamped_; }
 

@@ -27,6 +27,10 @@
 namespace capbench {
 
 struct MpcConfig {
+  // "planner": v_max, v_min, omega_max and accel_max are the planner's limits
+  // (take_limits(): Table I's a_max 0.5 m/s^2 holds for planner and tracker alike);
+  // "own": the values below as set.
+  std::string limits = "planner";
   int horizon = 10;            // N prediction steps
   double dt = 0.1;             // [s] prediction step T
   double q_xy = 1.0;           // weight of the position error [1/m^2]
@@ -45,6 +49,9 @@ struct MpcConfig {
 
   // The declaration of every field (settings.hpp): key, unit, range, description.
   void fields(settings::Visitor& v);
+  // With limits = "planner": v_max, v_min = -v_max_backwards, omega_max and accel_max
+  // from `l`; with "own", nothing changes.
+  void take_limits(const MotionLimits& l);
   // Throws InputError(file, "<prefix>.<field>", rule) naming the first bad field.
   void validate(const std::string& file = "<mpc config>", const std::string& prefix = "mpc") const;
 };

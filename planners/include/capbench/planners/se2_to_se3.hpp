@@ -7,6 +7,7 @@
 #include "capbench/planners/ground_normal_field.hpp"
 #include "capbench/planners/robot_model.hpp"
 #include "capbench/worlds/pose.hpp"
+#include "capbench/worlds/terrain_map.hpp"
 
 namespace capbench {
 
@@ -18,5 +19,9 @@ struct Pose3 {
 };
 
 Pose3 map_se2_to_se3(const Pose2& pose, const GroundNormalField& field, const RobotModel& model);
+// The same with the contact heights read from the map (bilinear): what a robot at
+// `pose` would stand on, without a normal field (the episode's traversability check,
+// a global path's attitude).
+Pose3 map_se2_to_se3(const Pose2& pose, const TerrainMap& map, const RobotModel& model);
 
 }  // namespace capbench

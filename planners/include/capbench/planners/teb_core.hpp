@@ -142,8 +142,11 @@ class TebCore {
 
   // Warm start from the previous band when it exists and the goal has not jumped:
   // prune poses behind the robot, replace the first by the robot's pose and the last
-  // by the goal; otherwise LineToGoal (poses spaced v_max * dt_ref along the line).
-  void initialise(const RobotState& state, const Pose2& goal, bool goal_yaw_fixed);
+  // by the goal; otherwise LineToGoal (poses about dt_ref apart in time along the line),
+  // or with `way` along the polyline robot -> way -> goal (the global path's points
+  // before a path-based local goal, LocalGoal::way).
+  void initialise(const RobotState& state, const Pose2& goal, bool goal_yaw_fixed,
+                  const std::vector<Pose2>& way = {});
   // Runs the outer iterations. `hook` may be null (plain TEB).
   TebSolveInfo optimise(const PlanningProblem& problem, bool goal_yaw_fixed, TebTermHook* hook);
 

@@ -50,6 +50,9 @@ struct PlanningProblem {
   double goal_x = 0.0, goal_y = 0.0;
   std::optional<double> goal_yaw;          // [rad]
   const GlobalPath* global_path = nullptr;  // null: target only
+  // The whole world's mapped heights, for a planner that plans on a prior global map
+  // (LocalPlanner::uses_prior_map()); null for every other planner.
+  const TerrainMap* prior_map = nullptr;
 };
 
 struct PlanResult {
@@ -57,6 +60,16 @@ struct PlanResult {
   TimedTrajectory trajectory;
   std::string message;  // why, for any status other than ok
   int iterations = 0;
+};
+
+// The motion limits a planner plans under [m/s, m/s^2, rad/s]. The tracker takes them
+// by default (mpc.limits = planner), so the robot is never driven harder than the plan
+// allows.
+struct MotionLimits {
+  double v_max = 0.0;
+  double v_max_backwards = 0.0;  // >= 0; 0: the planner never plans reverse
+  double a_max = 0.0;
+  double omega_max = 0.0;
 };
 
 // Every local planner: CAP, TEB, PUTN-like, Uneven-like. plan() may keep state for
@@ -67,6 +80,9 @@ class LocalPlanner {
   virtual std::string name() const = 0;
   virtual PlanResult plan(const PlanningProblem& problem) = 0;
   virtual void reset() = 0;
+  // true: the episode also gives plan() the prior global map (PlanningProblem::prior_map).
+  virtual bool uses_prior_map() const { return false; }
+  virtual MotionLimits limits() const = 0;
 };
 
 struct GlobalPlanResult {
