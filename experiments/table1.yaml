@@ -28,8 +28,15 @@ global_sources:
   - {source: hybrid_astar}
   - {source: pf_rrt}
   - {source: none}
+# Rows: CAP in the paper's form (cap.preset paper: Eq. 8 without a reserve, f_theta
+# alone, TEB's weights), capbench's CAP (the reserve and the tilt-excess and rise
+# terms added), capbench's CAP without its capsizing term (the ablation: it differs
+# from CAP (capbench) by that term alone), and the three baselines. Every TEB-family
+# row runs the same solver (BandLm), and the tracker takes each planner's limits.
 planners:
+  - {name: cap_paper, planner: cap, set: {cap.preset: paper, cap.v_max: 0.8, cap.a_max: 0.5}}
   - {planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5}}
+  - {name: cap_no_capsize, planner: cap, set: {cap.w_capsize: 0, cap.v_max: 0.8, cap.a_max: 0.5}}
   - {planner: teb, set: {teb.v_max: 0.8, teb.a_max: 0.5}}
   - {planner: uneven, set: {uneven.v_max: 0.8, uneven.a_max: 0.5}}
   - {planner: putn, set: {putn.v_max: 0.8, putn.a_max: 0.5}}

@@ -24,7 +24,9 @@ matplotlib.use("Agg")  # headless: no display on CI machines
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-LABELS = {"cap": "CAP (Ours)", "teb": "Teb-Planner", "uneven": "Uneven-Planner", "putn": "PUTN"}
+LABELS = {"cap": "CAP (capbench)", "teb": "Teb-Planner", "uneven": "Uneven-Planner", "putn": "PUTN"}
+# Table I's CAP rows named other than their planner (experiments/table1.yaml).
+NAMED_LABELS = {"cap_paper": "CAP (paper)", "cap_no_capsize": "CAP without capsizing"}
 GLOBAL_LABELS = {"hybrid_astar": "Hybrid A*", "pf_rrt": "PF-RRT", "none": "Target-Only"}
 COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf"]
 
@@ -54,7 +56,7 @@ def load_run(run_dir):
 
 
 def label(name, local):
-    return LABELS.get(name, name) if name == local else name
+    return LABELS.get(name, name) if name == local else NAMED_LABELS.get(name, name)
 
 
 def cells(run, episodes):

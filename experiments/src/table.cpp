@@ -199,8 +199,12 @@ TableFormat parse_table_format(const std::string& s) {
 }
 
 std::string planner_label(const std::string& name, const std::string& factory_name) {
+  // Table I's CAP rows (experiments/table1.yaml): the paper's form, ours, and ours
+  // without the capsizing term.
+  if (factory_name == "cap" && name == "cap_paper") return "CAP (paper)";
+  if (factory_name == "cap" && name == "cap_no_capsize") return "CAP without capsizing";
   if (name != factory_name) return name;
-  if (name == "cap") return "CAP (Ours)";
+  if (name == "cap") return "CAP (capbench)";
   if (name == "teb") return "Teb-Planner";
   if (name == "uneven") return "Uneven-Planner";
   if (name == "putn") return "PUTN";
@@ -340,7 +344,7 @@ void table1_text(Writer& wr, const ResultTable& t, const std::string& w, const s
       }
       std::string pu, pt;
       if (paper) {
-        const auto pv = paper_value(lp, gs);
+        const auto pv = p == lp || p == "cap_paper" ? paper_value(lp, gs) : std::nullopt;
         if (pv && *pv) {
           pu = fmt((*pv)->first, 3);
           pt = fmt((*pv)->second, 2);
@@ -448,7 +452,8 @@ void csv_cells(Writer& wr, const ResultTable& t, bool paper) {
           }
         }
         if (paper) {
-          const auto pv = paper_value(c->local_planner, c->global_source);
+          const auto pv = p == c->local_planner || p == "cap_paper" ? paper_value(c->local_planner, c->global_source)
+                                                                    : std::nullopt;
           if (pv && *pv) {
             wr.cellv(fmt((*pv)->first, 3));
             wr.cellv(fmt((*pv)->second, 2));

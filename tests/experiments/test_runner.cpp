@@ -220,7 +220,7 @@ TEST(SmokeGate, SmokeExperimentMatchesCommittedReference) {
   EXPECT_EQ(cmp.code, 0) << cmp.out << cmp.err;
   const auto table = run_cli("table " + d.file("smoke"));
   EXPECT_EQ(table.code, 0);
-  EXPECT_NE(table.out.find("CAP (Ours)"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("CAP (capbench)"), std::string::npos) << table.out;
 }
 
 }  // namespace

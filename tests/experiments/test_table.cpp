@@ -82,7 +82,7 @@ TEST(Table, CellsAverageSuccessfulRepetitionsOnly) {
 
 TEST(Table, MarkdownHasPaperLabelsFailAndBoldBest) {
   const std::string md = format_table(build_table(synthetic()), TableFormat::kMarkdown, false);
-  EXPECT_NE(md.find("| CAP (Ours) | **0.720** | 17.20 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| CAP (capbench) | **0.720** | 17.20 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| Teb-Planner | 0.970 | **15.70** | Fail | Fail |"), std::string::npos) << md;
   EXPECT_NE(md.find("Hybrid A* Upsilon [rad]"), std::string::npos);
   EXPECT_NE(md.find("Target-Only T [s]"), std::string::npos);

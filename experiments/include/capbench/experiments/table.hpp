@@ -73,7 +73,9 @@ TableFormat parse_table_format(const std::string& s);  // md | latex | csv; Inpu
 // published numbers of the paper's Table I are printed beside ours.
 std::string format_table(const ResultTable& t, TableFormat f, bool paper);
 
-// Display names of Table I.
+// Display names of Table I (a planner entry named other than its planner keeps its
+// name, except Table I's CAP rows cap_paper and cap_no_capsize). The paper's numbers
+// are printed beside the rows named as their planner and beside cap_paper.
 std::string planner_label(const std::string& name, const std::string& factory_name);
 std::string global_label(const std::string& name, const std::string& source);
 
