@@ -11,6 +11,7 @@
 
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/worlds/error.hpp"
+#include "capbench/worlds/safety.hpp"
 
 namespace capbench {
 
@@ -59,7 +60,7 @@ struct Layers {
   int nx = 0, ny = 0;
   double res = 0.1;
   std::vector<float> slope_deg, roughness;  // plane fit over a (2k+1)^2 window
-  std::vector<std::uint8_t> blocked;        // obstacle or steeper than the limit
+  std::vector<std::uint8_t> blocked;        // obstacle, or (terrain_block = slope) steeper than the limit
   std::vector<float> dist;                  // [m] to the nearest blocked sample centre
   std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * nx + i; }
 };
@@ -119,7 +120,7 @@ Layers build_layers(const TerrainMap& map, const HybridAStarConfig& cfg) {
       }
       L.slope_deg[c] = static_cast<float>(std::atan(slope_tan) * 180.0 / M_PI);
       L.roughness[c] = static_cast<float>(rough);
-      L.blocked[c] = map.obstacle_cell(i, j) || slope_tan > tan_lim;
+      L.blocked[c] = map.obstacle_cell(i, j) || (cfg.terrain_block == TerrainBlock::kSlope && slope_tan > tan_lim);
     }
   }
   // Exact Euclidean distance to the nearest blocked sample, columns then rows.
@@ -267,9 +268,130 @@ void roll_out(const Pose2& p, const Motion& m, double length, double step, std::
   }
 }
 
+// The search's view of the terrain for one query: the layers, the footprint test and
+// the step costs, with Uneven-Planner's PCA block evaluated lazily per map sample (a
+// search visits a small part of the map, and each sample costs block_headings PCAs).
+class SearchTerrain {
+ public:
+  SearchTerrain(const TerrainMap& map, const HybridAStarConfig& cfg, const FootprintCircles& circles)
+      : map_(map), geo_(map.geometry()), cfg_(cfg), circles_(circles), L_(build_layers(map, cfg)) {
+    clear_need_ = circles.radius_m + cfg.collision_margin_m + L_.res * M_SQRT1_2;
+    if (cfg.terrain_block == TerrainBlock::kPca) pca_state_.assign(L_.blocked.size(), kUnknown);
+  }
+  const Layers& layers() const { return L_; }
+  std::size_t sample(double x, double y) const {
+    return L_.idx(std::clamp(geo_.nearest_i(x), 0, L_.nx - 1), std::clamp(geo_.nearest_j(y), 0, L_.ny - 1));
+  }
+  double dist_at(double x, double y) const { return static_cast<double>(L_.dist[sample(x, y)]); }
+  // The PCA footprint at a sample fails the tilt or roughness bound at some heading.
+  // A footprint reaching off the map says nothing (the back end's convention).
+  bool pca_blocked(double x, double y) const {
+    if (cfg_.terrain_block != TerrainBlock::kPca) return false;
+    const std::size_t c = sample(x, y);
+    std::uint8_t& st = pca_state_[c];
+    if (st == kUnknown) {
+      st = kFree;
+      const double sx = geo_.x_of(static_cast<int>(c % L_.nx)), sy = geo_.y_of(static_cast<int>(c / L_.nx));
+      for (int k = 0; k < cfg_.block_headings && st == kFree; ++k) {
+        const TerrainSe3 t = terrain_pca(map_, {sx, sy, M_PI * k / cfg_.block_headings}, cfg_.pca);
+        if (t.ok && !pca_passes(t)) st = kBlocked;
+      }
+    }
+    return st == kBlocked;
+  }
+  bool pca_passes(const TerrainSe3& t) const {
+    return t.cos_xi() >= cfg_.block_cos_xi_min && t.sigma <= cfg_.block_sigma_max;
+  }
+  // The footprint circles clear of blocked samples and, with the PCA block, the centre
+  // on a free sample (Uneven-Planner tests its XY layer at the centre only).
+  bool pose_free(const Pose2& p) const { return circles_free(p) && !pca_blocked(p.x, p.y); }
+  // The start as Uneven-Planner tests it: the PCA at the start's own heading only (its
+  // SE(2) occupancy), the footprint circles as for any pose.
+  bool start_free(const Pose2& p) const {
+    if (!circles_free(p)) return false;
+    if (cfg_.terrain_block != TerrainBlock::kPca) return true;
+    const TerrainSe3 t = terrain_pca(map_, p, cfg_.pca);
+    return !t.ok || pca_passes(t);
+  }
+  bool circles_free(const Pose2& p) const {
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    for (double o : circles_.offsets_m) {
+      const double x = p.x + o * c, y = p.y + o * s;
+      if (!map_.contains(x, y) || dist_at(x, y) < clear_need_) return false;
+    }
+    return true;
+  }
+  // Terrain cost of driving ds [m] past (x, y).
+  double step_cost(double x, double y, double ds) const {
+    const std::size_t c = sample(x, y);
+    const double sl = L_.slope_deg[c] / cfg_.max_slope_deg;
+    return ds * (1.0 + cfg_.w_slope * sl * sl + cfg_.w_roughness * L_.roughness[c] / cfg_.roughness_ref_m);
+  }
+  // Uneven-Planner's per-primitive roughness cost at the primitive's end pose.
+  double sigma_cost(const Pose2& end) const {
+    if (cfg_.w_sigma_step == 0.0) return 0.0;
+    const TerrainSe3 t = terrain_pca(map_, end, cfg_.pca);
+    return t.ok ? cfg_.w_sigma_step * t.sigma : 0.0;
+  }
+
+ private:
+  static constexpr std::uint8_t kUnknown = 2, kFree = 0, kBlocked = 1;
+  const TerrainMap& map_;
+  const GridGeometry& geo_;
+  const HybridAStarConfig& cfg_;
+  const FootprintCircles& circles_;
+  Layers L_;
+  double clear_need_ = 0.0;
+  mutable std::vector<std::uint8_t> pca_state_;
+};
+
 }  // namespace
 
 // ---- config -------------------------------------------------------------------
+
+const std::vector<std::pair<TerrainBlock, std::string>>& terrain_block_names() {
+  static const std::vector<std::pair<TerrainBlock, std::string>> names = {{TerrainBlock::kSlope, "slope"},
+                                                                          {TerrainBlock::kPca, "pca"}};
+  return names;
+}
+
+const std::vector<std::pair<HeuristicForm, std::string>>& heuristic_form_names() {
+  static const std::vector<std::pair<HeuristicForm, std::string>> names = {{HeuristicForm::kGrid, "grid"},
+                                                                           {HeuristicForm::kEuclidean, "euclidean"}};
+  return names;
+}
+
+HybridAStarConfig HybridAStarConfig::preset(const std::string& name, const std::string& prefix) {
+  HybridAStarConfig c;
+  if (name == "capbench") return c;
+  if (name == "uneven") {
+    // kino_astar.h / .cpp and plan_manager/params/run_hill.yaml (kino_astar:, uneven_map:).
+    c.preset_name = name;
+    c.heading_bins = 2;         // yaw_resolution 3.15 rad over 2 pi
+    c.xy_resolution_m = 0.05;   // the uneven map's xy_resolution
+    c.step_m = 0.15;            // max_vel 0.5 m/s x time_interval 0.3 s (its slower 0.075 m arcs are left out)
+    c.min_turn_radius_m = 0.26 / std::tan(0.5);  // wheel_base / tan(max_steer): 0.476 m
+    c.arcs_per_side = 2;        // steer 0.25 and 0.5 rad (curvature tan(steer) / wheel_base, here 1.05 and 2.1)
+    c.turn_in_place = false;    // a car
+    c.arc_cost_factor = 0.25;   // weight_so2 0.5 x max_steer 0.5 rad at the tightest arc, linear in curvature
+    c.terrain_block = TerrainBlock::kPca;
+    c.block_cos_xi_min = 0.8;   // min_cnormal
+    c.block_sigma_max = 0.05;   // max_rho
+    c.w_slope = 0.0;            // no slope cost
+    c.w_roughness = 0.0;
+    c.w_sigma_step = 10.0;      // weight_sigma
+    c.heuristic = HeuristicForm::kEuclidean;
+    c.heuristic_weight = 1.0001;  // lambda_heu 1 x tie_breaker 1 + 1e-4
+    c.analytic_distance_m = 1.0;  // oneshot_range
+    c.analytic_interval = 1;      // at every node popped in range
+    c.analytic_heading_offsets_deg = {0.0};  // one goal heading (the original's is given; here the bearing)
+    c.analytic_allow_reverse = false;        // a Dubins shot: forward only
+    c.collision_step_m = 0.06;  // collision_interval
+    c.goal_tolerance_m = 0.05;  // the original ends through its shot only: a disc of a bin or so
+    return c;
+  }
+  throw InputError("<cli>", prefix + ".preset", "unknown preset '" + excerpt(name) + "' (known: capbench, uneven)");
+}
 
 void HybridAStarConfig::fields(settings::Visitor& v) {
   using settings::above;
@@ -280,7 +402,9 @@ void HybridAStarConfig::fields(settings::Visitor& v) {
     s.hi_open = true;
     return s;
   };
-  v.integer("heading_bins", heading_bins, closed("", 8, 720, "heading bins over 2 pi"));
+  v.choice("preset", preset_name, preset_names(),
+           settings::described("the settings the others start from: capbench's or Uneven-Planner's front end"));
+  v.integer("heading_bins", heading_bins, closed("", 2, 720, "heading bins over 2 pi"));
   v.number("xy_resolution_m", xy_resolution_m, above("m", 0, inf, "bin size in x and y"));
   v.number("step_m", step_m, above("m", 0, inf, "arc length of one forward primitive (> xy_resolution_m)"));
   v.number("min_turn_radius_m", min_turn_radius_m,
@@ -301,10 +425,23 @@ void HybridAStarConfig::fields(settings::Visitor& v) {
   v.number("w_roughness", w_roughness, closed("", 0, inf, "cost per metre times roughness / roughness_ref_m"));
   v.number("roughness_ref_m", roughness_ref_m,
            above("m", 0, inf, "RMS plane-fit residual that costs w_roughness per metre"));
+  settings::enumeration(v, "terrain_block", terrain_block, terrain_block_names(),
+                        settings::described("blocked ground besides obstacles: slope (steeper than max_slope_deg) "
+                                            "or pca (the PCA footprint fails a bound at any heading)"));
+  v.number("block_cos_xi_min", block_cos_xi_min,
+           closed("", 0, 1, "terrain_block pca: a heading with cos(xi) below this blocks the sample"));
+  v.number("block_sigma_max", block_sigma_max,
+           above("", 0, inf, "terrain_block pca: a heading with sigma above this blocks it (unit of sigma_form)"));
+  v.integer("block_headings", block_headings,
+            closed("", 1, 720, "terrain_block pca: headings tried per sample, k pi / n for k = 0..n-1"));
+  v.number("w_sigma_step", w_sigma_step, closed("", 0, inf, "cost per primitive times the PCA sigma at its end pose"));
+  pca.fields(v);
   v.number("collision_margin_m", collision_margin_m, closed("m", 0, inf, "added to the footprint's covering circles"));
   v.number("collision_step_m", collision_step_m, above("m", 0, inf, "spacing of footprint checks along a primitive"));
   v.number("heuristic_resolution_m", heuristic_resolution_m, above("m", 0, inf, "grid of the 2D Dijkstra heuristic"));
   v.number("heuristic_weight", heuristic_weight, closed("", 1, inf, "inflation of the heuristic (1: optimal search)"));
+  settings::enumeration(v, "heuristic", heuristic, heuristic_form_names(),
+                        settings::described("cost-to-go: grid (max of Euclid and a 2D Dijkstra) or euclidean"));
   v.number("analytic_distance_m", analytic_distance_m,
            closed("m", 0, inf, "try the Reeds-Shepp expansion within this distance of the goal"));
   v.integer("analytic_interval", analytic_interval, closed("", 1, inf, "... on every n-th expansion"));
@@ -318,6 +455,10 @@ void HybridAStarConfig::fields(settings::Visitor& v) {
 }
 
 void HybridAStarConfig::set(const std::string& key, const std::string& value) {
+  if (key == "preset") {
+    *this = preset(value);
+    return;
+  }
   if (!settings::set(settings::of(*this), key, value, "<cli>", "hybrid_astar."))
     settings::unknown_key(settings::of(*this), key, "<cli>", "hybrid_astar.");
 }
@@ -371,43 +512,32 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
   if (!std::isfinite(goal_x) || !std::isfinite(goal_y) || !map.contains(goal_x, goal_y))
     return fail(PlanStatus::kInfeasibleStart, "goal " + fmt(goal_x, goal_y) + " is off the map");
 
-  const Layers L = build_layers(map, cfg_);
-  const double res_m = L.res;
-  const double clear_need = circles_.radius_m + cfg_.collision_margin_m + res_m * M_SQRT1_2;
-  auto dist_at = [&](double x, double y) {
-    const int i = std::clamp(geo.nearest_i(x), 0, L.nx - 1), j = std::clamp(geo.nearest_j(y), 0, L.ny - 1);
-    return static_cast<double>(L.dist[L.idx(i, j)]);
-  };
-  auto pose_free = [&](const Pose2& p) {
-    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-    for (double o : circles_.offsets_m) {
-      const double x = p.x + o * c, y = p.y + o * s;
-      if (!map.contains(x, y) || dist_at(x, y) < clear_need) return false;
-    }
-    return true;
-  };
-  // Terrain cost of driving ds [m] past (x, y).
-  auto step_cost = [&](double x, double y, double ds) {
-    const int i = std::clamp(geo.nearest_i(x), 0, L.nx - 1), j = std::clamp(geo.nearest_j(y), 0, L.ny - 1);
-    const double sl = L.slope_deg[L.idx(i, j)] / cfg_.max_slope_deg;
-    return ds * (1.0 + cfg_.w_slope * sl * sl + cfg_.w_roughness * L.roughness[L.idx(i, j)] / cfg_.roughness_ref_m);
-  };
+  const SearchTerrain terrain(map, cfg_, circles_);
+  const Layers& L = terrain.layers();
+  const auto pose_free = [&terrain](const Pose2& p) { return terrain.pose_free(p); };
+  const auto step_cost = [&terrain](double x, double y, double ds) { return terrain.step_cost(x, y, ds); };
+  const bool pca = cfg_.terrain_block == TerrainBlock::kPca;
 
-  if (!pose_free(start))
-    return fail(PlanStatus::kInfeasibleStart, "start " + fmt(start.x, start.y) +
-                                                  ": the footprint overlaps an obstacle or ground steeper than "
-                                                  "hybrid_astar.max_slope_deg");
-  if (dist_at(goal_x, goal_y) < circles_.inscribed_radius_m)
-    return fail(PlanStatus::kInfeasibleStart, "goal " + fmt(goal_x, goal_y) +
-                                                  " is within the robot's half width of an obstacle or of ground "
-                                                  "steeper than hybrid_astar.max_slope_deg");
+  if (!terrain.start_free(start))
+    return fail(PlanStatus::kInfeasibleStart,
+                "start " + fmt(start.x, start.y) + ": the footprint overlaps an obstacle or " +
+                    (pca ? std::string("ground failing hybrid_astar.block_cos_xi_min or block_sigma_max")
+                         : std::string("ground steeper than hybrid_astar.max_slope_deg")));
+  if (terrain.dist_at(goal_x, goal_y) < circles_.inscribed_radius_m || terrain.pca_blocked(goal_x, goal_y))
+    return fail(PlanStatus::kInfeasibleStart,
+                "goal " + fmt(goal_x, goal_y) + " is within the robot's half width of an obstacle or " +
+                    (pca ? std::string("on ground failing hybrid_astar.block_cos_xi_min or block_sigma_max")
+                         : std::string("of ground steeper than hybrid_astar.max_slope_deg")));
 
-  const GridHeuristic H = build_heuristic(L, geo, cfg_, circles_.inscribed_radius_m, goal_x, goal_y);
+  const bool grid = cfg_.heuristic == HeuristicForm::kGrid;
+  const GridHeuristic H =
+      grid ? build_heuristic(L, geo, cfg_, circles_.inscribed_radius_m, goal_x, goal_y) : GridHeuristic{};
   const double slack = H.cell * std::sqrt(2.0);
   auto heuristic = [&](double x, double y) {
+    const double e = std::hypot(goal_x - x, goal_y - y);
+    if (!grid) return cfg_.heuristic_weight * e;
     const int i = std::clamp(geo.nearest_i(x), 0, L.nx - 1) / H.f, j = std::clamp(geo.nearest_j(y), 0, L.ny - 1) / H.f;
     const double dg = H.d[static_cast<std::size_t>(j) * H.cx + i];
-    const double e = std::hypot(goal_x - x, goal_y - y);
     // A node within goal_tolerance_m ends the search, so the cost to go is bounded by
     // the distance to the tolerance disc, not to the goal itself.
     return cfg_.heuristic_weight * std::max(0.0, std::max(e, dg / kOctileOverEuclid - slack) - cfg_.goal_tolerance_m);
@@ -540,6 +670,7 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
       if (!ok) continue;
       if (mo.spot != 0.0) cost = std::abs(mo.spot) * cfg_.turn_in_place_cost_m_per_rad;
       const Pose2& e = roll.back();
+      cost += terrain.sigma_cost(e);
       const std::size_t b = bin_of(e);
       const double g = nodes[id].g + cost;
       const int other = node_in(b);

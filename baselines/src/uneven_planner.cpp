@@ -34,6 +34,75 @@ struct TerrainHinge {
   }
 };
 
+// Pose (x, y, yaw) -> the original's attitude quantities under its PCA footprint, as
+// five numbers for Ceres: inv_cos_varphi_x, sin_phi_x, inv_cos_varphi_y, sin_phi_y,
+// inv_cos_xi. Off the map, flat ground (nothing known there).
+struct AttitudeFunctor {
+  const TerrainMap* map;
+  TerrainPcaConfig pca;
+  bool operator()(const double* p, double* out) const {
+    const TerrainSe3 t = terrain_pca(*map, {p[0], p[1], p[2]}, pca);
+    const TerrainAttitude a = t.ok ? t.attitude(p[2]) : TerrainAttitude{};
+    out[0] = a.inv_cos_varphi_x;
+    out[1] = a.sin_phi_x;
+    out[2] = a.inv_cos_varphi_y;
+    out[3] = a.sin_phi_y;
+    out[4] = a.inv_cos_xi;
+    return true;
+  }
+};
+
+// The PCA is not templated: its derivatives by central differences, wrapped so that
+// the kinematic part around it is differentiated automatically.
+ceres::CostFunction* attitude_cost(const TerrainMap& map, const TerrainPcaConfig& pca) {
+  return new ceres::NumericDiffCostFunction<AttitudeFunctor, ceres::CENTRAL, 5, 3>(new AttitudeFunctor{&map, pca});
+}
+
+// |a_lon / cos(varphi_x) + g sin(phi_x)| <= a_lon_max at the middle pose of a -> b -> c.
+struct LongitudinalTerm {
+  LongitudinalTerm(const TerrainMap& map, const TerrainPcaConfig& pca, const uneven_terms::DynamicBounds& b)
+      : attitude(attitude_cost(map, pca)), bounds(b) {}
+  ceres::CostFunctionToFunctor<5, 3> attitude;
+  uneven_terms::DynamicBounds bounds;
+  template <typename T>
+  bool operator()(const T* pa, const T* pb, const T* pc, const T* dt1, const T* dt2, T* r) const {
+    namespace tt = teb_terms;
+    T v1, w1, v2, w2, att[5];
+    tt::segment_velocity(pa, pb, dt1, &v1, &w1);
+    tt::segment_velocity(pb, pc, dt2, &v2, &w2);
+    attitude(pb, att);
+    const T a_lon = T(2) * (v2 - v1) / (dt1[0] + dt2[0]);
+    const T ax = a_lon * att[0] + T(bounds.gravity) * att[1];
+    r[0] = bounds.gravity_acc ? T(bounds.sw) * tt::hinge_abs(ax, bounds.a_lon_max, bounds.eps) : T(0);
+    return true;
+  }
+};
+
+// The lateral bound |v omega / cos(varphi_y) + g sin(phi_y)| <= a_lat_max and the
+// curvature bound |omega / cos(xi)| / sqrt((v / cos(varphi_x))^2 + delta) <= kappa_max
+// of the segment a -> b, with the terrain at its midpoint pose.
+struct SegmentTerm {
+  SegmentTerm(const TerrainMap& map, const TerrainPcaConfig& pca, const uneven_terms::DynamicBounds& b)
+      : attitude(attitude_cost(map, pca)), bounds(b) {}
+  ceres::CostFunctionToFunctor<5, 3> attitude;
+  uneven_terms::DynamicBounds bounds;
+  template <typename T>
+  bool operator()(const T* pa, const T* pb, const T* dt, T* r) const {
+    namespace tt = teb_terms;
+    using std::sqrt;
+    T v, w, att[5];
+    tt::segment_velocity(pa, pb, dt, &v, &w);
+    const T mid[3] = {T(0.5) * (pa[0] + pb[0]), T(0.5) * (pa[1] + pb[1]), pa[2] + T(0.5) * tt::wrap(pb[2] - pa[2])};
+    attitude(mid, att);
+    const T ay = v * w * att[2] + T(bounds.gravity) * att[3];
+    r[0] = bounds.gravity_acc ? T(bounds.sw) * tt::hinge_abs(ay, bounds.a_lat_max, bounds.eps) : T(0);
+    const T wz = w * att[4], vx = v * att[0];
+    const T kappa = wz / sqrt(vx * vx + T(bounds.curvature_delta));
+    r[1] = bounds.curvature ? T(bounds.sw) * tt::hinge_abs(kappa, bounds.curvature_max, bounds.eps) : T(0);
+    return true;
+  }
+};
+
 class UnevenHook final : public TebTermHook {
  public:
   UnevenHook(const TerrainMap& map, const UnevenConfig& c) : map_(map), cfg_(c) {}
@@ -85,6 +154,25 @@ class UnevenHook final : public TebTermHook {
               new tt::AccelerationTerm{sa, sal, c.a_max * fv, c.alpha_max * fw, eps}),
           {band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(), &band.dt[k], &band.dt[k + 1]});
     }
+    if (!cfg_.gravity_acc_bounds && !cfg_.curvature_bound) return;
+    uneven_terms::DynamicBounds b;
+    b.sw = std::sqrt(cfg_.w_dynamics);
+    b.gravity = cfg_.gravity;
+    b.a_lon_max = cfg_.a_lon_max;
+    b.a_lat_max = cfg_.a_lat_max;
+    b.curvature_max = cfg_.curvature_max;
+    b.curvature_delta = cfg_.curvature_delta;
+    b.eps = eps;
+    b.gravity_acc = cfg_.gravity_acc_bounds;
+    b.curvature = cfg_.curvature_bound;
+    for (std::size_t k = 0; k + 1 < n; ++k)
+      sink.add(new LastEvaluation(uneven_terms::segment_cost(map_, cfg_.pca, b)),
+               {band.poses[k].data(), band.poses[k + 1].data(), &band.dt[k]});
+    if (!cfg_.gravity_acc_bounds) return;
+    for (std::size_t k = 0; k + 2 < n; ++k)
+      sink.add(
+          new LastEvaluation(uneven_terms::longitudinal_cost(map_, cfg_.pca, b)),
+          {band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(), &band.dt[k], &band.dt[k + 1]});
   }
 
  private:
@@ -94,6 +182,18 @@ class UnevenHook final : public TebTermHook {
 };
 
 }  // namespace
+
+namespace uneven_terms {
+
+ceres::CostFunction* longitudinal_cost(const TerrainMap& map, const TerrainPcaConfig& pca, const DynamicBounds& b) {
+  return new ceres::AutoDiffCostFunction<LongitudinalTerm, 1, 3, 3, 3, 1, 1>(new LongitudinalTerm(map, pca, b));
+}
+
+ceres::CostFunction* segment_cost(const TerrainMap& map, const TerrainPcaConfig& pca, const DynamicBounds& b) {
+  return new ceres::AutoDiffCostFunction<SegmentTerm, 2, 3, 3, 1>(new SegmentTerm(map, pca, b));
+}
+
+}  // namespace uneven_terms
 
 void UnevenConfig::fields(settings::Visitor& v) {
   using settings::above;
@@ -107,20 +207,48 @@ void UnevenConfig::fields(settings::Visitor& v) {
   teb.fields(v);
   pca.fields(v);
   v.number("cos_xi_min", cos_xi_min, below_one("tilt bound: cos(xi) >= cos_xi_min under the footprint"));
-  v.number("sigma_max", sigma_max, above("m", 0, inf, "roughness bound: PCA RMS residual <= sigma_max"));
+  v.number("sigma_max", sigma_max,
+           above("", 0, inf, "roughness bound: PCA sigma <= sigma_max (sigma_form ratio: no unit; rms: m)"));
   v.number("cos_xi_margin", cos_xi_margin, below_one("tilt hinge margin: penalised from cos_xi_min + margin down"));
   v.number("sigma_margin", sigma_margin,
-           closed("m", 0, inf, "roughness hinge margin: penalised from sigma_max - margin up (< sigma_max)"));
+           closed("", 0, inf, "roughness hinge margin: penalised from sigma_max - margin up (< sigma_max, its unit)"));
   v.number("w_terrain", w_terrain, closed("", 0, inf, "weight of the two terrain hinges"));
+  v.flag("gravity_acc_bounds", gravity_acc_bounds,
+         settings::described("bound the gravity-augmented accelerations |a_lon/cos + g sin(pitch)| <= a_lon_max and "
+                             "|a_lat/cos + g sin(roll)| <= a_lat_max (the original's)"));
+  v.number("a_lon_max", a_lon_max, above("m/s^2", 0, inf, "bound on |a_lon / cos(varphi_x) + g sin(phi_x)|"));
+  v.number("a_lat_max", a_lat_max, above("m/s^2", 0, inf, "bound on |a_lat / cos(varphi_y) + g sin(phi_y)|"));
+  v.number("gravity", gravity, closed("m/s^2", 0, 100, "g in the two acceleration bounds"));
+  v.flag("curvature_bound", curvature_bound,
+         settings::described("bound |omega/cos(xi)| / sqrt((v/cos(varphi_x))^2 + curvature_delta) <= curvature_max "
+                             "(the original's)"));
+  v.number("curvature_max", curvature_max, above("1/m", 0, inf, "curvature bound"));
+  v.number("curvature_delta", curvature_delta,
+           above("m^2/s^2", 0, inf, "added to the squared speed in the curvature bound: finite at rest"));
+  v.number("w_dynamics", w_dynamics, closed("", 0, inf, "weight of the acceleration and curvature hinges"));
   v.number("goal_margin", goal_margin, closed("m", 0, inf, "a goal outside the local map is clamped this far inside"));
   v.number("subgoal_reach_m", subgoal_reach_m,
            above("m", 0, inf, "replan for the next sub-goal this close to a clamped end"));
   v.number("goal_search_m", goal_search_m,
            closed("m", 0, inf, "target only: a clamped goal the front end rejects moves to a free sample this near"));
+  v.flag("prior_map", prior_map,
+         settings::described("target only: plan once on the prior global map (the original's); false: replan on "
+                             "the local map"));
   v.group("front", [this](settings::Visitor& g) { front.fields(g); });
 }
 
 void UnevenConfig::set(const std::string& key, const std::string& value) {
+  if (key == "front.preset") {
+    UnevenConfig copy = *this;
+    copy.front = HybridAStarConfig::preset(value, "uneven.front");
+    try {
+      copy.validate();
+    } catch (const InputError& e) {
+      throw InputError("<cli>", e.field(), e.rule());
+    }
+    *this = copy;
+    return;
+  }
   const auto [k, v] = teb_setting_alias(key, value, "uneven.");
   settings::set_validated(*this, k, v, "uneven.");
 }
@@ -214,11 +342,15 @@ PlanResult UnevenPlanner::plan_new(const PlanningProblem& pb) {
   front_ = {};
   core_.reset();
   const Pose2& robot = pb.state.pose;
-  const TerrainMap& map = *pb.map;
-  const auto lg = baseline_util::clamp_goal_to_map(map, robot, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin);
+  const bool has_path = pb.global_path && pb.global_path->poses.size() >= 2;
+  // Target only with the prior map: the whole plan on it, once (the goal lies inside it,
+  // so nothing is clamped and the plan is no sub-goal's).
+  const TerrainMap& map = cfg_.prior_map && pb.prior_map && !has_path ? *pb.prior_map : *pb.map;
+  const auto lg = baseline_util::clamp_goal_to_map(map, robot, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin,
+                                                   RobotModel::from_robot(robot_));
   Pose2 goal = lg.goal;
   std::vector<Pose2> pts{robot};
-  if (pb.global_path && pb.global_path->poses.size() >= 2) {
+  if (has_path) {
     // The global path's part inside the map (goal_margin from its edge), from the
     // sample nearest the robot on.
     const auto& gp = pb.global_path->poses;
@@ -299,6 +431,7 @@ PlanResult UnevenPlanner::plan_new(const PlanningProblem& pb) {
   core_.band() = band;
 
   PlanningProblem local = pb;
+  local.map = &map;
   local.global_path = &front_;
   UnevenHook hook(map, cfg_);
   const TebSolveInfo info = core_.optimise(local, yaw_fixed, &hook);

@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "baseline_test_util.hpp"
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/baselines/hybrid_astar.hpp"
+#include "capbench/baselines/terrain_pca.hpp"
 #include "capbench/worlds/error.hpp"
 #include "settings_check.hpp"
 
@@ -173,9 +177,12 @@ TEST(HybridAStar, ConfigOverridesAndValidation) {
 TEST(HybridAStar, SettingsDeclareEveryFieldAndRoundTrip) {
   HybridAStarConfig c;
   const auto keys = settings::keys(settings::of(c), "");
-  EXPECT_EQ(keys.size(), 25u);
+  EXPECT_EQ(keys.size(), 37u);
+  EXPECT_EQ(keys.front(), "preset");  // first, so that the saved keys set in order rebuild the config
   for (const char* k : {"analytic_heading_offsets_deg", "turn_in_place", "analytic_allow_reverse", "collision_step_m",
-                        "heuristic_weight", "path_spacing_m", "arc_cost_factor", "roughness_ref_m"})
+                        "heuristic_weight", "path_spacing_m", "arc_cost_factor", "roughness_ref_m", "terrain_block",
+                        "block_cos_xi_min", "block_sigma_max", "block_headings", "w_sigma_step", "heuristic",
+                        "pca_length_m", "sigma_form"})
     EXPECT_TRUE(has_key(keys, k)) << k;
   expect_unknown_key([&] { c.set("heading_bin", "36"); }, "hybrid_astar.heading_bin");
   // The list of heading offsets, with or without brackets.
@@ -194,6 +201,21 @@ TEST(HybridAStar, SettingsDeclareEveryFieldAndRoundTrip) {
   c.set("max_expansions", "1234");
   EXPECT_NO_THROW(c.validate());
   expect_round_trip(c, [](HybridAStarConfig& d, const std::string& k, const std::string& v) { d.set(k, v); });
+  HybridAStarConfig u = HybridAStarConfig::preset("uneven");
+  u.set("block_headings", "12");
+  u.set("sigma_form", "rms");
+  expect_round_trip(u, [](HybridAStarConfig& d, const std::string& k, const std::string& v) { d.set(k, v); });
+  c.set("heading_bins", "2");
+  EXPECT_NO_THROW(c.validate());
+  c.set("heading_bins", "1");
+  EXPECT_THROW(c.validate(), InputError);
+  c.set("heading_bins", "72");
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"terrain_block", "steep"}, {"heuristic", "manhattan"}, {"sigma_form", "m"}})
+    EXPECT_THROW(c.set(key, value), InputError) << key;
+  c.set("block_cos_xi_min", "1.2");
+  EXPECT_THROW(c.validate(), InputError);
+  c.set("block_cos_xi_min", "0.8");
   // The global source records the same resolved config.
   const auto j = global_source_config("hybrid_astar", RobotSpec{}, {{"heuristic_weight", "2.5"}, {"turn_in_place", "0"}});
   HybridAStarConfig want;
@@ -204,3 +226,145 @@ TEST(HybridAStar, SettingsDeclareEveryFieldAndRoundTrip) {
   EXPECT_THROW(global_source_config("dijkstra", RobotSpec{}), InputError);
   EXPECT_THROW(global_source_config("hybrid_astar", RobotSpec{}, {{"step_m", "0.1"}}), InputError);
 }
+
+// ---- the "uneven" preset: Uneven-Planner's front end (kino_astar) -------------------
+
+TEST(HybridAStar, UnevenPresetHoldsTheOriginalsValues) {
+  const HybridAStarConfig u = HybridAStarConfig::preset("uneven");
+  EXPECT_EQ(u.preset_name, "uneven");
+  EXPECT_EQ(u.heading_bins, 2);  // yaw_resolution 3.15 rad
+  EXPECT_DOUBLE_EQ(u.xy_resolution_m, 0.05);
+  EXPECT_DOUBLE_EQ(u.step_m, 0.15);
+  EXPECT_NEAR(u.min_turn_radius_m, 0.4759, 1e-4);  // 0.26 / tan(0.5)
+  EXPECT_FALSE(u.turn_in_place);
+  EXPECT_EQ(u.terrain_block, TerrainBlock::kPca);
+  EXPECT_DOUBLE_EQ(u.block_cos_xi_min, 0.8);
+  EXPECT_DOUBLE_EQ(u.block_sigma_max, 0.05);
+  EXPECT_EQ(u.pca.sigma_form, SigmaForm::kRatio);
+  EXPECT_DOUBLE_EQ(u.w_sigma_step, 10.0);
+  EXPECT_DOUBLE_EQ(u.w_slope, 0.0);
+  EXPECT_DOUBLE_EQ(u.w_roughness, 0.0);
+  EXPECT_EQ(u.heuristic, HeuristicForm::kEuclidean);
+  EXPECT_DOUBLE_EQ(u.heuristic_weight, 1.0001);
+  EXPECT_DOUBLE_EQ(u.analytic_distance_m, 1.0);
+  EXPECT_EQ(u.analytic_interval, 1);
+  EXPECT_DOUBLE_EQ(u.collision_step_m, 0.06);
+  EXPECT_NO_THROW(u.validate());
+  // The default preset is capbench's own search, unchanged.
+  const HybridAStarConfig c;
+  EXPECT_EQ(c.preset_name, "capbench");
+  EXPECT_EQ(c.heading_bins, 72);
+  EXPECT_EQ(c.terrain_block, TerrainBlock::kSlope);
+  EXPECT_EQ(c.heuristic, HeuristicForm::kGrid);
+  EXPECT_DOUBLE_EQ(c.heuristic_weight, 3.0);
+  EXPECT_DOUBLE_EQ(c.w_sigma_step, 0.0);
+  EXPECT_EQ(settings::to_json(settings::of(HybridAStarConfig::preset("capbench"))).dump(),
+            settings::to_json(settings::of(c)).dump());
+  // set("preset") replaces the config; the keys after it still apply.
+  HybridAStarConfig s;
+  s.set("step_m", "0.5");
+  s.set("preset", "uneven");
+  EXPECT_DOUBLE_EQ(s.step_m, 0.15);
+  s.set("block_headings", "8");
+  EXPECT_EQ(s.block_headings, 8);
+  try {
+    s.set("preset", "kino");
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "hybrid_astar.preset");
+  }
+  const auto j = global_source_config("hybrid_astar", RobotSpec{}, {{"preset", "uneven"}});
+  EXPECT_EQ(j.dump(), settings::to_json(settings::of(u)).dump());
+  EXPECT_EQ(j["preset"], "uneven");
+}
+
+// Uneven-Planner blocks a cell by the tilt of its PCA footprint, cos(xi) >= 0.8
+// (xi <= 36.87 deg), where capbench blocks by a plane-fit slope of 35 deg.
+TEST(HybridAStar, UnevenPresetBlocksByTheTiltBoundNotBySlope) {
+  const HybridAStarConfig u = HybridAStarConfig::preset("uneven");
+  for (const auto& [deg, uneven_ok] : std::vector<std::pair<double, bool>>{{36.0, true}, {37.5, false}}) {
+    const double t = std::tan(deg * M_PI / 180.0);
+    const TerrainMap m = make_map(12.0, 0.1, [&](double x, double) { return t * x; });
+    HybridAStar capbench(RobotSpec{}), uneven(RobotSpec{}, u);
+    EXPECT_EQ(capbench.plan(m, {4.0, 6.0, M_PI / 2}, 4.0, 8.0).status, PlanStatus::kInfeasibleStart) << deg;
+    const GlobalPlanResult r = uneven.plan(m, {4.0, 6.0, M_PI / 2}, 4.0, 8.0);
+    EXPECT_EQ(r.status, uneven_ok ? PlanStatus::kOk : PlanStatus::kInfeasibleStart) << deg << ": " << r.message;
+  }
+}
+
+// The original tests the start at its own heading and every other state at every
+// heading (a cell is blocked when any heading's footprint fails). Beside a 0.8 m bank
+// at 65 deg (not steep enough to be an obstacle), 0.36 m from its foot, the footprint
+// along the bank (0.35 m to each side) sees flat ground; across it (0.465 m ahead) and
+// diagonally (its corners, 0.58 m out) it reaches up the bank.
+TEST(HybridAStar, UnevenPresetTestsTheStartAtItsHeadingAndOtherStatesAtAnyHeading) {
+  const TerrainMap m = make_map(20.0, 0.1, [](double, double y) { return 0.8 * std::clamp((y - 10.0) / 0.373, 0.0, 1.0); });
+  const HybridAStarConfig u = HybridAStarConfig::preset("uneven");
+  // The premise, on the PCA itself.
+  EXPECT_LT(terrain_pca(m, {5.0, 9.64, 0.0}, u.pca).sigma, 1e-9);
+  const TerrainSe3 across = terrain_pca(m, {5.0, 9.64, M_PI / 2}, u.pca);
+  EXPECT_TRUE(across.sigma > 0.05 || across.cos_xi() < 0.8) << across.sigma;
+  EXPECT_EQ(m.obstacle_count(), 0u);
+  HybridAStar h(RobotSpec{}, u);
+  // Along the step the start passes, but every state a primitive reaches is as close to
+  // the step, blocked by the heading across it: nothing to expand.
+  const GlobalPlanResult along = h.plan(m, {5.0, 9.64, 0.0}, 15.0, 8.0);
+  EXPECT_EQ(along.status, PlanStatus::kNoSolution) << along.message;
+  EXPECT_EQ(h.last_stats().expansions, 1);
+  // Across the step the start itself fails.
+  const GlobalPlanResult facing = h.plan(m, {5.0, 9.64, M_PI / 2}, 15.0, 8.0);
+  EXPECT_EQ(facing.status, PlanStatus::kInfeasibleStart);
+  EXPECT_NE(facing.message.find("start"), std::string::npos) << facing.message;
+  // A goal that close to the step is blocked (any heading), one 1.2 m off it is not.
+  EXPECT_EQ(h.plan(m, {5.0, 8.0, 0.0}, 15.0, 9.64).status, PlanStatus::kInfeasibleStart);
+  const GlobalPlanResult ok = h.plan(m, {5.0, 8.8, 0.0}, 15.0, 8.0);
+  ASSERT_EQ(ok.status, PlanStatus::kOk) << ok.message;
+  for (const auto& p : ok.path.poses) EXPECT_LT(p.y, 9.6) << p.x;  // never where the start "along" was
+}
+
+// The analytic shot is tried at every node within 1 m of the goal (oneshot_range),
+// capbench's every 4th within 6 m.
+TEST(HybridAStar, UnevenPresetShootsOnlyWithinOneMetre) {
+  const TerrainMap m = make_map(20.0, 0.1, [](double, double) { return 0.0; });
+  HybridAStar u(RobotSpec{}, HybridAStarConfig::preset("uneven")), c(RobotSpec{});
+  ASSERT_EQ(u.plan(m, {5.0, 10.0, 0.0}, 5.9, 10.0).status, PlanStatus::kOk);
+  EXPECT_EQ(u.last_stats().expansions, 1);
+  EXPECT_TRUE(u.last_stats().analytic);
+  const GlobalPlanResult r = u.plan(m, {5.0, 10.0, 0.0}, 6.3, 10.0);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  EXPECT_GT(u.last_stats().expansions, 1);
+  EXPECT_TRUE(u.last_stats().analytic);
+  expect_endpoints(r.path, {5.0, 10.0, 0.0}, 6.3, 10.0, 1e-6);
+  ASSERT_EQ(c.plan(m, {5.0, 10.0, 0.0}, 6.3, 10.0).status, PlanStatus::kOk);
+  EXPECT_EQ(c.last_stats().expansions, 1);
+}
+
+// Uneven-Planner's only terrain cost is 10 sigma per primitive (weight_sigma): a bumpy
+// patch below the roughness block on the straight line is driven round, and straight
+// through without that cost.
+TEST(HybridAStar, UnevenPresetDrivesRoundRoughGroundItMayCross) {
+  const auto bumps = [](double x, double y) {
+    if (std::abs(x - 10.0) > 1.5 || std::abs(y - 10.0) > 1.5) return 0.0;
+    return 0.06 * std::sin(2.0 * M_PI * x / 0.5) * std::sin(2.0 * M_PI * y / 0.5);
+  };
+  const TerrainMap m = make_map(20.0, 0.1, bumps);
+  HybridAStarConfig u = HybridAStarConfig::preset("uneven");
+  double max_sigma = 0.0;
+  for (double x = 8.0; x <= 12.0; x += 0.1)
+    for (double y = 8.0; y <= 12.0; y += 0.1)
+      for (double yaw : {0.0, 0.8, 1.6, 2.4}) max_sigma = std::max(max_sigma, terrain_pca(m, {x, y, yaw}, u.pca).sigma);
+  EXPECT_GT(max_sigma, 0.01);
+  EXPECT_LT(max_sigma, u.block_sigma_max);  // rough, yet not blocked
+  const auto max_offset = [&](const HybridAStarConfig& cfg) {
+    HybridAStar h(RobotSpec{}, cfg);
+    const GlobalPlanResult r = h.plan(m, {3.0, 10.0, 0.0}, 17.0, 10.0);
+    EXPECT_EQ(r.status, PlanStatus::kOk) << r.message;
+    double off = 0.0;
+    for (const auto& p : r.path.poses) off = std::max(off, std::abs(p.y - 10.0));
+    return off;
+  };
+  EXPECT_GT(max_offset(u), 1.5);
+  u.w_sigma_step = 0.0;
+  EXPECT_LT(max_offset(u), 0.3);
+}
+

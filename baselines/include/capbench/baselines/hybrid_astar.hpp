@@ -12,17 +12,50 @@
 // driven forwards, so by default such curves are rejected and the search goes on
 // (`analytic_allow_reverse`). The goal has no heading; the expansion tries the
 // bearing from the node to the goal and that bearing +-`analytic_heading_offsets_deg`.
+//
+// Two presets (`preset`, applied before any other key):
+//   capbench  the defaults below: 72 headings, 0.4 m steps, slope block and per-metre
+//             slope and roughness cost, an inflated grid heuristic, a long analytic shot;
+//   uneven    Uneven-Planner's front end (front_end/src/kino_astar.cpp with the values
+//             of plan_manager/params/run_*.yaml, kino_astar and uneven_map): 2 heading
+//             bins (yaw_resolution 3.15 rad), 0.05 m bins, forward arcs of 0.15 m at
+//             curvatures 0, +-1.05, +-2.1 1/m (its bicycle: wheel base 0.26 m, steer
+//             0.25 and 0.5 rad, turning radius 0.476 m), no turns on the spot; a sample
+//             is blocked where the PCA footprint at ANY heading fails cos(xi) >= 0.8 or
+//             sigma <= 0.05 (its XY occupancy layer), checked at the centre every 0.06 m;
+//             cost per primitive: its arc + 0.5 |steer| arc + 10 sigma(end pose), no
+//             slope cost; heuristic 1.0001 x the Euclidean distance (lambda_heu 1 times
+//             its tie breaker); the analytic shot tried at every node within 1 m of the
+//             goal. Trees, which the original sees as points of its cloud, stay blocked
+//             through the footprint circles.
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "capbench/baselines/terrain_pca.hpp"
 #include "capbench/planners/types.hpp"
 #include "capbench/worlds/robot.hpp"
 #include "capbench/worlds/settings.hpp"
 
 namespace capbench {
 
+// What makes a map sample untraversable for the robot's centre besides an obstacle:
+// kSlope, a plane fit over slope_window_m steeper than max_slope_deg (the same for every
+// heading); kPca, the PCA footprint (terrain_pca) at any of block_headings headings
+// tilted beyond block_cos_xi_min or rougher than block_sigma_max (Uneven-Planner's).
+enum class TerrainBlock { kSlope, kPca };
+const std::vector<std::pair<TerrainBlock, std::string>>& terrain_block_names();  // "slope", "pca"
+
+// The cost-to-go estimate: kGrid, max(Euclid, a 2D Dijkstra over the free grid), a lower
+// bound that sees walls; kEuclidean, the straight-line distance only (Uneven-Planner's).
+enum class HeuristicForm { kGrid, kEuclidean };
+const std::vector<std::pair<HeuristicForm, std::string>>& heuristic_form_names();  // "grid", "euclidean"
+
 struct HybridAStarConfig {
+  // The preset this config started from (a field, so that the saved config names it;
+  // set() of "preset" replaces the whole config by preset(value)).
+  std::string preset_name = "capbench";
   int heading_bins = 72;               // bins over 2 pi (5 deg each)
   double xy_resolution_m = 0.2;        // [m] bin size in x and y
   double step_m = 0.4;                 // [m] arc length of one forward primitive
@@ -32,15 +65,25 @@ struct HybridAStarConfig {
   double turn_in_place_step_deg = 15.0;  // [deg]
   double turn_in_place_cost_m_per_rad = 0.6;  // [m/rad] path-length equivalent of rotating
   double arc_cost_factor = 0.05;       // extra cost per metre of arc at the tightest radius
-  // [deg] cells steeper than this (plane fit over slope_window_m) are untraversable: the
-  // Scout's static pitch tip-over angle, atan(0.249 / 0.35). Lower limits fail on the
-  // built-in worlds: at 33 or 30 deg forest's south_north start is infeasible (ground
-  // steeper than that within the footprint). Hilliness's > 40 deg faces stay blocked.
+  // [deg] with terrain_block = slope, cells steeper than this (plane fit over
+  // slope_window_m) are untraversable: the Scout's static pitch tip-over angle,
+  // atan(0.249 / 0.35). Lower limits fail on the built-in worlds: at 33 or 30 deg
+  // forest's south_north start is infeasible (ground steeper than that within the
+  // footprint). Hilliness's > 40 deg faces stay blocked.
   double max_slope_deg = 35.0;
   double slope_window_m = 0.3;         // [m] half-width of the plane fit for slope and roughness
   double w_slope = 2.0;                // cost per metre times (slope / max_slope)^2
   double w_roughness = 1.0;            // cost per metre times roughness / roughness_ref_m
   double roughness_ref_m = 0.05;       // [m] RMS plane-fit residual that costs w_roughness per metre
+  TerrainBlock terrain_block = TerrainBlock::kSlope;
+  double block_cos_xi_min = 0.8;       // kPca: a heading with cos(xi) below this blocks the sample
+  double block_sigma_max = 0.05;       // kPca: ... or with the PCA's sigma above this (pca.sigma_form)
+  // kPca: headings k pi / block_headings, k = 0..n-1, tried per sample (the footprint is
+  // centred, so yaw and yaw + pi see the same ground; the original's 0.1 rad grid has
+  // about 31 over pi).
+  int block_headings = 32;
+  double w_sigma_step = 0.0;           // cost per primitive times the PCA's sigma at its end pose
+  TerrainPcaConfig pca;                // footprint and sigma form of the PCA (kPca, w_sigma_step)
   double collision_margin_m = 0.05;    // [m] added to the footprint's covering circles
   double collision_step_m = 0.1;       // [m] spacing of footprint checks along a primitive
   double heuristic_resolution_m = 0.2; // [m] grid of the 2D Dijkstra heuristic
@@ -54,6 +97,7 @@ struct HybridAStarConfig {
   // = 0 it needs 85k: the terrain cost and the heading are invisible to a 2D distance
   // heuristic, so an exact search floods the 72-heading state space.
   double heuristic_weight = 3.0;
+  HeuristicForm heuristic = HeuristicForm::kGrid;
   double analytic_distance_m = 6.0;    // [m] try the Reeds-Shepp expansion within this distance of the goal
   int analytic_interval = 4;           // ... on every n-th expansion
   std::vector<double> analytic_heading_offsets_deg = {0.0, 30.0, -30.0, 60.0, -60.0};
@@ -62,11 +106,18 @@ struct HybridAStarConfig {
   int max_expansions = 300000;         // bound on popped nodes: no_solution when exhausted
   double path_spacing_m = 0.1;         // [m] spacing of the returned poses
 
-  // Every field above, once (settings.hpp).
+  // "capbench" (the defaults above) or "uneven" (see the top of this file). Throws
+  // InputError("<cli>", prefix + ".preset", ...) for another name.
+  static HybridAStarConfig preset(const std::string& name, const std::string& prefix = "hybrid_astar");
+  static std::vector<std::string> preset_names() { return {"capbench", "uneven"}; }
+
+  // Every field above, once (settings.hpp): preset first, so that setting the saved
+  // keys in order rebuilds the config; the PCA's keys flat (pca_length_m, sigma_form).
   void fields(settings::Visitor& v);
   // KEY=VALUE override, not validated (call validate() after the last one, so that the
-  // overrides' order does not matter); throws InputError("<cli>", "hybrid_astar.KEY",
-  // rule) for an unknown key or a value of the wrong type.
+  // overrides' order does not matter, except "preset", which replaces the whole config
+  // and so goes first); throws InputError("<cli>", "hybrid_astar.KEY", rule) for an
+  // unknown key or a value of the wrong type.
   void set(const std::string& key, const std::string& value);
   // Throws InputError("<config>", prefix + "." + field, rule).
   void validate(const std::string& prefix = "hybrid_astar") const;

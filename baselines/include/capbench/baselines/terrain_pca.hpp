@@ -11,11 +11,18 @@
 // and a Levenberg-Marquardt back end can differentiate them numerically. On a plane
 // the bilinear heights are exact, so sigma is 0 and n the exact normal.
 //
-// sigma is the RMS distance of the points from the fitted plane [m] (sqrt of the
-// smallest eigenvalue of their covariance), so Uneven-Planner's bound sigma <= 0.05
-// reads as "5 cm RMS unevenness under the body".
+// sigma, with lambda_1 <= lambda_2 <= lambda_3 the eigenvalues of the points'
+// covariance, is either
+//   ratio: 3 lambda_1 / (lambda_1 + lambda_2 + lambda_3), no unit, in [0, 1]: the
+//          original's (uneven_map.cpp, UnevenMap::filter). It is relative to the
+//          footprint's own spread, so the same bound means less unevenness on a
+//          smaller footprint;
+//   rms:   sqrt(lambda_1) [m], the RMS distance of the points from the fitted plane
+//          (capbench's earlier form), so a bound reads as "that much RMS unevenness".
 #include <Eigen/Core>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "capbench/worlds/pose.hpp"
 #include "capbench/worlds/settings.hpp"
@@ -23,29 +30,50 @@
 
 namespace capbench {
 
+enum class SigmaForm { kRatio, kRms };
+const std::vector<std::pair<SigmaForm, std::string>>& sigma_form_names();  // "ratio", "rms"
+
 struct TerrainPcaConfig {
   double length_m = 0.93;  // footprint along the heading [m] (the Scout's body)
   double width_m = 0.70;   // footprint across [m]
   int samples_long = 7;    // grid points along the heading (>= 2)
   int samples_lat = 5;     // grid points across (>= 2)
+  SigmaForm sigma_form = SigmaForm::kRatio;  // the original's
 
-  // Every field above, once (settings.hpp), under Uneven's flat keys pca_length_m,
-  // pca_width_m, pca_samples_long, pca_samples_lat.
+  // Every field above, once (settings.hpp), under the flat keys pca_length_m,
+  // pca_width_m, pca_samples_long, pca_samples_lat and sigma_form.
   void fields(settings::Visitor& v);
   // Throws InputError("<config>", prefix + "." + field, rule).
   void validate(const std::string& prefix = "uneven") const;
 };
 
+// The original's attitude quantities of a body lying on the plane with heading yaw
+// (uneven_map.h, UnevenMap::getTerrainVariables): body axes z_b = n,
+// y_b = n x h / |n x h| with h = (cos yaw, sin yaw, 0) the planar heading, x_b = y_b x n.
+// phi_x and phi_y are the elevations of x_b and y_b (sin = their z components: x_b up
+// is nose up, y_b up is left side up); varphi_x and varphi_y are the angles of x_b and
+// y_b to the planar heading h and to its left normal (-sin yaw, cos yaw, 0), so a
+// planar speed v is v / cos(varphi_x) along x_b. On the fall line phi_x is the slope
+// and phi_y zero; along a contour phi_y is the slope and phi_x zero.
+struct TerrainAttitude {
+  double inv_cos_varphi_x = 1.0;
+  double sin_phi_x = 0.0;
+  double inv_cos_varphi_y = 1.0;
+  double sin_phi_y = 0.0;
+  double inv_cos_xi = 1.0;  // 1 / n_z: a planar yaw rate omega is omega / cos(xi) about n
+};
+
 struct TerrainSe3 {
   bool ok = false;  // false when a footprint point lies off the map
   double z = 0.0;   // [m] plane height at the pose's (x, y)
-  double sigma = 0.0;  // [m] RMS residual of the plane fit
+  double sigma = 0.0;  // roughness in the config's sigma_form (ratio: no unit; rms: m)
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, n_z > 0
   double cos_xi() const { return normal.z(); }
   // Pitch (nose up positive) and roll (left side up positive) of a body lying on the
-  // plane with heading yaw [rad].
+  // plane with heading yaw [rad], the body's x axis projecting onto the heading.
   double pitch(double yaw) const;
   double roll(double yaw) const;
+  TerrainAttitude attitude(double yaw) const;
 };
 
 TerrainSe3 terrain_pca(const TerrainMap& map, const Pose2& pose, const TerrainPcaConfig& cfg);

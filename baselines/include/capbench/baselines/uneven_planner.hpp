@@ -4,8 +4,10 @@
 //
 // Map: SE(2) -> (z, sigma, n) by PCA of the ground under the footprint (terrain_pca).
 // Front end: the given global path (its part inside the local map), or, target only,
-// its own Hybrid A* with terrain cost (the shared HybridAStar, whose step cost grows
-// with slope and plane-fit roughness) from the robot to the goal, clamped into the map.
+// its own Hybrid A* with terrain cost (the shared HybridAStar: capbench's search by
+// default, or the original's kino A* with front.preset = uneven) from the robot to the
+// goal, clamped into the map. sigma is the original's 3 lambda_min / sum(lambda) by
+// default (sigma_form; terrain_pca.hpp).
 // Back end: a smooth time-parameterised trajectory, here a timed elastic band (the
 // shared TEB core) initialised on the front-end path and attracted to it by via
 // points, plus this planner's terms through the core's hook:
@@ -18,6 +20,20 @@
 // with pitch and xi taken per pose (the smaller factor of a segment's two ends) and
 // held fixed during each LM run, refreshed every outer iteration. The terrain hinges
 // are differentiated numerically (central differences of the continuous PCA map).
+// And the original's own dynamic bounds (back_end/src/alm_traj_opt.cpp, with the
+// attitude of terrain_pca.hpp's TerrainAttitude), each switchable:
+//   |a_lon / cos(varphi_x) + g sin(phi_x)| <= a_lon_max   at each inner pose (gravity_acc_bounds)
+//   |a_lat / cos(varphi_y) + g sin(phi_y)| <= a_lat_max   at each segment's midpoint
+//   |omega / cos(xi)| / sqrt((v / cos(varphi_x))^2 + curvature_delta) <= curvature_max
+//                                                         at each segment's midpoint (curvature_bound)
+// with a_lon = 2 (v2 - v1) / (dt1 + dt2) between two segments and a_lat = v omega on one;
+// these follow the terrain under the pose as it moves (the PCA through central
+// differences, the band's kinematics through automatic differentiation). At rest the
+// first bound allows at most asin(a_lon_max / g) of pitch along the heading (30.6 deg
+// at the original's 5 m/s^2 and 9.81 m/s^2); the band's own a_max (the robot's limit)
+// still applies on top. The original's ALM drives these to feasibility; here they are
+// hinges like the others, weighted w_dynamics, so they bend the band without holding it
+// to the bound everywhere.
 //
 // Planned once per goal, no replanning (as the original): later plan() calls return
 // the stored trajectory re-timed from the current time. A goal outside the local map
@@ -36,32 +52,81 @@
 #include "capbench/planners/types.hpp"
 #include "capbench/worlds/robot.hpp"
 
+namespace ceres {
+class CostFunction;
+}
+
 namespace capbench {
 
 struct UnevenConfig {
   TebConfig teb;  // band back end, under CAP's robot limits (keys without prefix, as CAP's)
-  TerrainPcaConfig pca;  // footprint of the PCA (keys pca_length_m, ...)
+  TerrainPcaConfig pca;  // footprint and sigma form of the PCA (keys pca_length_m, ..., sigma_form)
   double cos_xi_min = 0.8;      // Uneven-Planner's tilt bound (xi <= 36.9 deg)
-  double sigma_max = 0.05;      // [m] Uneven-Planner's roughness bound
+  // Uneven-Planner's roughness bound (max_sig), in the unit of pca.sigma_form: none for
+  // the ratio, [m] for rms.
+  double sigma_max = 0.05;
   double cos_xi_margin = 0.02;  // hinge margin: penalised from cos_xi_min + margin down
-  double sigma_margin = 0.005;  // [m] penalised from sigma_max - margin up
+  double sigma_margin = 0.005;  // penalised from sigma_max - margin up (sigma's unit)
   double w_terrain = 1000.0;    // weight of the two terrain hinges
+  bool gravity_acc_bounds = true;  // the two gravity-augmented acceleration bounds (the original's)
+  double a_lon_max = 5.0;          // [m/s^2] max_acc_lon
+  double a_lat_max = 10.0;         // [m/s^2] max_acc_lat
+  double gravity = 9.81;           // [m/s^2] the original's
+  bool curvature_bound = true;     // the curvature bound (the original's)
+  double curvature_max = 2.1;      // [1/m] max_kap
+  double curvature_delta = 0.01;   // [m^2/s^2] delta_sigl: keeps the bound finite at rest
+  // Weight of the acceleration and curvature hinges: that of the robot's own velocity and
+  // acceleration limits (TebConfig w_velocity, w_acceleration). A stiffer weight
+  // enforced the gravity bound no better on steep planes after the band's few LM
+  // iterations and let the soft speed limit slip further where the bounds compete.
+  double w_dynamics = 10.0;
   double goal_margin = 0.3;     // [m] goals outside the local map are clamped this far inside
   double subgoal_reach_m = 1.0; // [m] replan for the next sub-goal this close to a clamped end
   // [m] target only: a clamped goal the front end cannot take (a tree, or ground beyond
   // cos_xi_min / sigma_max) moves to the nearest free sample within this radius
   // (baseline_util::free_goal_candidates); 0 keeps it.
   double goal_search_m = 2.0;
-  HybridAStarConfig front;      // keys "front.<key>"
+  // Target only: plan once, front end and back end, on the prior global map (the
+  // world's mapped heights, PlanningProblem::prior_map), as the original plans once per
+  // goal on its prior map (the paper's target-only setting implies that map); false:
+  // replan on the local map towards sub-goals clamped to it (capbench's earlier form).
+  bool prior_map = true;
+  // The front end, keys "front.<key>": capbench's diff-drive Hybrid A* by default (turns on
+  // the spot, which the original's car cannot make); front.preset = uneven gives the
+  // original's kino A* (hybrid_astar.hpp), forward arcs only, which gets stuck where a
+  // car would have to reverse.
+  HybridAStarConfig front;
 
   // Every field, once (settings.hpp): the TebConfig fields, the PCA's, the fields
   // above, and the Hybrid A* config as the group "front".
   void fields(settings::Visitor& v);
-  // KEY=VALUE without "uneven.", validated ("band_lm" is the old spelling of "solver");
-  // throws InputError("<cli>", "uneven.KEY", rule).
+  // KEY=VALUE without "uneven.", validated ("band_lm" is the old spelling of "solver";
+  // "front.preset" replaces the whole front config); throws InputError("<cli>",
+  // "uneven.KEY", rule).
   void set(const std::string& key, const std::string& value);
   void validate() const;  // InputError("<config>", "uneven.<field>", rule)
 };
+
+// The original's dynamic bounds as band terms (exposed for tests). Each returns a new
+// cost function the caller owns; `map` must outlive it.
+namespace uneven_terms {
+
+struct DynamicBounds {
+  double sw = 1.0;  // sqrt of the weight
+  double gravity = 9.81, a_lon_max = 5.0, a_lat_max = 10.0;  // [m/s^2]
+  double curvature_max = 2.1, curvature_delta = 0.01;        // [1/m], [m^2/s^2]
+  double eps = 0.0;  // hinge margin (the band's penalty_epsilon)
+  bool gravity_acc = true, curvature = true;  // which residuals are live (a dead one is 0)
+};
+
+// Parameter blocks: poses a, b, c (x, y, yaw) and the gaps dt1, dt2 of a -> b -> c.
+// Residual: sw * hinge(|a_lon / cos(varphi_x) + g sin(phi_x)| <= a_lon_max) at b.
+ceres::CostFunction* longitudinal_cost(const TerrainMap& map, const TerrainPcaConfig& pca, const DynamicBounds& b);
+// Parameter blocks: poses a, b and the gap dt of the segment a -> b. Residuals, at the
+// segment's midpoint pose: sw * hinge of the lateral bound, sw * hinge of the curvature bound.
+ceres::CostFunction* segment_cost(const TerrainMap& map, const TerrainPcaConfig& pca, const DynamicBounds& b);
+
+}  // namespace uneven_terms
 
 class UnevenPlanner final : public LocalPlanner {
  public:
@@ -71,6 +136,7 @@ class UnevenPlanner final : public LocalPlanner {
   std::string name() const override { return "uneven"; }
   PlanResult plan(const PlanningProblem& problem) override;
   void reset() override;
+  bool uses_prior_map() const override { return cfg_.prior_map; }
   MotionLimits limits() const override {
     return {cfg_.teb.v_max, cfg_.teb.v_max_backwards, cfg_.teb.a_max, cfg_.teb.omega_max};
   }
