@@ -6,6 +6,7 @@
 
 #include "capbench/baselines/hybrid_astar.hpp"
 #include "capbench/baselines/pf_rrt.hpp"
+#include "capbench/baselines/plane_fit.hpp"
 #include "capbench/worlds/error.hpp"
 
 namespace capbench {
@@ -15,11 +16,14 @@ std::vector<std::string> global_source_names() { return {"hybrid_astar", "pf_rrt
 namespace {
 
 // The config of a known source with `overrides` set and validated; throws as
-// make_global_path_source.
+// make_global_path_source. A "preset" replaces the whole config, so it goes first.
 template <class Config>
 Config resolved(const ParamOverrides& overrides) {
   Config cfg;
-  for (const auto& [k, v] : overrides) cfg.set(k, v);
+  for (const auto& [k, v] : overrides)
+    if (k == "preset") cfg.set(k, v);
+  for (const auto& [k, v] : overrides)
+    if (k != "preset") cfg.set(k, v);
   cfg.validate();
   return cfg;
 }
@@ -122,6 +126,43 @@ GlobalPathStats measure_path(const TerrainMap& map, const GlobalPath& path, cons
     }
   }
   return st;
+}
+
+PathAttitude path_attitude(const TerrainMap& map, const GlobalPath& path, const RobotSpec& robot) {
+  PathAttitude a;
+  const auto& g = map.geometry();
+  // A lattice over the contact rectangle no coarser than the map, its corners the four
+  // wheel contacts.
+  const int nl = std::max(2, static_cast<int>(std::ceil(robot.wheelbase / g.resolution - 1e-9)) + 1);
+  const int nw = std::max(2, static_cast<int>(std::ceil(robot.track / g.resolution - 1e-9)) + 1);
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(static_cast<std::size_t>(nl * nw));
+  for (std::size_t k = 0; k < path.poses.size(); ++k) {
+    const Pose2& p = path.poses[k];
+    const Eigen::Vector2d f(std::cos(p.yaw), std::sin(p.yaw)), l(-std::sin(p.yaw), std::cos(p.yaw));
+    pts.clear();
+    for (int a_i = 0; a_i < nl; ++a_i)
+      for (int b_i = 0; b_i < nw; ++b_i) {
+        const double u = robot.wheelbase * (static_cast<double>(a_i) / (nl - 1) - 0.5);
+        const double v = robot.track * (static_cast<double>(b_i) / (nw - 1) - 0.5);
+        const Eigen::Vector2d q = Eigen::Vector2d(p.x, p.y) + u * f + v * l;
+        // Trees are burnt into the mapped heights; they are not ground to stand on.
+        if (!map.contains(q.x(), q.y()) || map.is_obstacle(q.x(), q.y())) continue;
+        pts.emplace_back(q.x(), q.y(), map.height(q.x(), q.y()));
+      }
+    const PlaneFit fit = fit_plane_svd(pts);
+    if (!fit.ok) continue;
+    ++a.fitted_poses;
+    // A rigid body on the plane with heading yaw: tan(pitch) = -(n . f) / n_z,
+    // sin(roll) = -(n . l), magnitudes only (nose-up and nose-down count alike).
+    const Eigen::Vector3d& n = fit.normal;
+    const double nf = n.x() * f.x() + n.y() * f.y(), nl_ = n.x() * l.x() + n.y() * l.y();
+    const double pitch = std::atan2(std::abs(nf), n.z());
+    const double roll = std::asin(std::min(1.0, std::abs(nl_)));
+    if (pitch > a.max_pitch_rad) a.max_pitch_rad = pitch, a.max_pitch_pose = k;
+    if (roll > a.max_roll_rad) a.max_roll_rad = roll, a.max_roll_pose = k;
+  }
+  return a;
 }
 
 }  // namespace capbench

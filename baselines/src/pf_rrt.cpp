@@ -1,8 +1,10 @@
 #include "capbench/baselines/pf_rrt.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
@@ -17,7 +19,9 @@
 #include <sstream>
 
 #include "capbench/baselines/global_sources.hpp"
+#include "capbench/worlds/error.hpp"
 #include "capbench/worlds/rng.hpp"
+#include "capbench/worlds/safety.hpp"
 
 namespace capbench {
 
@@ -58,19 +62,26 @@ class SeededPlaneSampler final : public ob::StateSampler {
   double lo_[2], hi_[2];
 };
 
-// Exact nearest neighbours for RRT* in the plane, on a uniform grid of buckets whose
-// side is the steer range. OMPL's k-nearest RRT* only ever connects or rewires a
-// neighbour that is closer than the range (or the nearest node, which the steer puts
-// at the range or nearer), so nearestK returns the k nearest among the nodes within
-// the range (a hair more, for the steered state's rounding) instead of the k nearest
+// Exact nearest neighbours for RRT* in the plane, on a uniform grid of buckets of side
+// `cell_m`. OMPL's k-nearest RRT* only ever connects or rewires a neighbour that is
+// closer than the steer range (or the nearest node, which the steer puts at the range
+// or nearer), so nearestK returns the k nearest among the nodes within `k_range_m`
+// (the range, a hair more for the steered state's rounding) instead of the k nearest
 // overall: RRT* makes the same choices from it, without costing and sorting the
-// ~k_rrt log(n) (about 260 at n = 1500) far ones it would discard. Results are sorted
-// by distance, as GNAT's are. T is RRTstar::Motion*.
+// ~k_rrt log(n) far ones it would discard. With `fixed_radius_m` > 0, nearestR answers
+// every query with the nodes within that radius, whatever radius it is asked for: OMPL's
+// r-disc RRT* asks for min(range, its shrinking radius), PUTN's neighbourhood is a fixed
+// 1 m beyond the 0.4 m steer. Results are sorted by distance, as GNAT's are. T is
+// RRTstar::Motion*.
 template <typename T>
 class RangeGridNN final : public ompl::NearestNeighbors<T> {
  public:
-  RangeGridNN(double x0, double y0, double x1, double y1, double range)
-      : x0_(x0), y0_(y0), cell_(range * (1.0 + 1e-6)), range2_(range * range * (1.0 + 1e-9)) {
+  RangeGridNN(double x0, double y0, double x1, double y1, double cell_m, double k_range_m, double fixed_radius_m)
+      : x0_(x0),
+        y0_(y0),
+        cell_(cell_m * (1.0 + 1e-6)),
+        range2_(k_range_m * k_range_m * (1.0 + 1e-9)),
+        fixed2_(fixed_radius_m > 0 ? fixed_radius_m * fixed_radius_m : -1.0) {
     nx_ = std::max(1, static_cast<int>(std::ceil((x1 - x0) / cell_)) + 1);
     ny_ = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell_)) + 1);
     cells_.resize(static_cast<std::size_t>(nx_) * ny_);
@@ -123,7 +134,7 @@ class RangeGridNN final : public ompl::NearestNeighbors<T> {
     gather(data, range2_, k, nbh);
   }
   void nearestR(const T& data, double radius, std::vector<T>& nbh) const override {
-    gather(data, radius * radius, std::numeric_limits<std::size_t>::max(), nbh);
+    gather(data, fixed2_ > 0 ? fixed2_ : radius * radius, std::numeric_limits<std::size_t>::max(), nbh);
   }
   std::size_t size() const override { return size_; }
   void list(std::vector<T>& data) const override {
@@ -162,7 +173,7 @@ class RangeGridNN final : public ompl::NearestNeighbors<T> {
     for (const auto& f : found_) nbh.push_back(f.second);
   }
 
-  double x0_, y0_, cell_, range2_;
+  double x0_, y0_, cell_, range2_, fixed2_;
   int nx_ = 1, ny_ = 1;
   std::vector<std::vector<T>> cells_;
   std::size_t size_ = 0;
@@ -174,76 +185,205 @@ class RangeGridNN final : public ompl::NearestNeighbors<T> {
 class SeededRRTstar final : public og::RRTstar {
  public:
   SeededRRTstar(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::RRTstar(si) { rng_.setLocalSeed(seed); }
-  void use_grid_neighbours(double x0, double y0, double x1, double y1, double range) {
-    nn_ = std::make_shared<RangeGridNN<Motion*>>(x0, y0, x1, y1, range);
+  void use_grid_neighbours(double x0, double y0, double x1, double y1, double cell_m, double k_range_m,
+                           double fixed_radius_m) {
+    nn_ = std::make_shared<RangeGridNN<Motion*>>(x0, y0, x1, y1, cell_m, k_range_m, fixed_radius_m);
   }
 };
 
-// PUTN's edge cost with tau cached per map sample: tau is a property of the grid
-// sample a node rounds to, exactly as PUTN rounds its fit centre to a voxel.
+// PUTN's edge cost from the terrain's tau (cached per map sample: tau is a property of
+// the grid sample a node rounds to, exactly as PUTN rounds its fit centre to a voxel).
 class PutnObjective final : public ob::OptimizationObjective {
  public:
-  PutnObjective(const ob::SpaceInformationPtr& si, const TerrainMap& map, const TraversabilityConfig& cfg)
-      : ob::OptimizationObjective(si), map_(map), cfg_(cfg) {
+  PutnObjective(const ob::SpaceInformationPtr& si, const PfRrtTerrain& terrain)
+      : ob::OptimizationObjective(si), terrain_(terrain) {
     description_ = "PUTN traversability edge cost";
-    tau_.assign(static_cast<std::size_t>(map.geometry().nx) * map.geometry().ny, -1.0f);
   }
   ob::Cost stateCost(const ob::State*) const override { return identityCost(); }
   ob::Cost motionCost(const ob::State* a, const ob::State* b) const override {
-    // The distance as RealVectorStateSpace::distance computes it, without the two
-    // virtual calls: RRT* costs every neighbour of every new node.
     const double* p = a->as<ob::RealVectorStateSpace::StateType>()->values;
     const double* q = b->as<ob::RealVectorStateSpace::StateType>()->values;
-    double d = 0.0;
-    for (int k = 0; k < 2; ++k) {
-      const double diff = p[k] - q[k];
-      d += diff * diff;
-    }
-    return ob::Cost(putn_edge_cost(std::sqrt(d), tau_at(p[0], p[1]), tau_at(q[0], q[1])));
-  }
-  double tau(const ob::State* st) const {
-    const auto* s = st->as<ob::RealVectorStateSpace::StateType>();
-    return tau_at(s->values[0], s->values[1]);
-  }
-  double tau_at(double x, double y) const {
-    const auto& g = map_.geometry();
-    // GridGeometry::nearest_i / nearest_j, inline.
-    const int i = std::clamp(static_cast<int>(std::lround((x - g.origin_x) / g.resolution)), 0, g.nx - 1);
-    const int j = std::clamp(static_cast<int>(std::lround((y - g.origin_y) / g.resolution)), 0, g.ny - 1);
-    float& t = tau_[static_cast<std::size_t>(j) * g.nx + i];
-    if (t < 0) t = static_cast<float>(putn_traversability(map_, g.x_of(i), g.y_of(j), cfg_).tau);
-    return t;
+    return ob::Cost(terrain_.edge_cost(p[0], p[1], q[0], q[1]));
   }
 
  private:
-  const TerrainMap& map_;
-  const TraversabilityConfig& cfg_;
-  mutable std::vector<float> tau_;
+  const PfRrtTerrain& terrain_;
 };
 
+// edge_check = body: an edge is valid when its end is a valid node and the body
+// lattice swept along it is clear (PfRrtTerrain::body_sweep_free). Symmetric, as
+// OMPL's RRT* assumes in a symmetric space.
+class BodyMotionValidator final : public ob::MotionValidator {
+ public:
+  BodyMotionValidator(ob::SpaceInformation* si, const PfRrtTerrain& terrain) : ob::MotionValidator(si), terrain_(terrain) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const double* p = s1->as<ob::RealVectorStateSpace::StateType>()->values;
+    const double* q = s2->as<ob::RealVectorStateSpace::StateType>()->values;
+    const bool ok = si_->isValid(s2) && terrain_.body_sweep_free(p[0], p[1], q[0], q[1]);
+    if (ok) ++valid_;
+    else ++invalid_;
+    return ok;
+  }
+  // RRT* does not ask where the motion stops; report its start as the last valid state.
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
+    if (checkMotion(s1, s2)) return true;
+    if (last.first) si_->copyState(last.first, s1);
+    last.second = 0.0;
+    return false;
+  }
+
+ private:
+  const PfRrtTerrain& terrain_;
+};
+
+// The plane over the map with plan()'s validity checks: a state valid as a node, an
+// edge valid by cfg.edge_check.
+struct PlaneSpace {
+  std::shared_ptr<ob::RealVectorStateSpace> space;
+  ob::SpaceInformationPtr si;
+};
+
+PlaneSpace make_space(const TerrainMap& map, const PfRrtConfig& cfg, const PfRrtTerrain& terrain, double need,
+                      std::uint64_t sampler_seed) {
+  const auto& geo = map.geometry();
+  PlaneSpace out;
+  out.space = std::make_shared<ob::RealVectorStateSpace>(2);
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0, geo.origin_x);
+  bounds.setHigh(0, geo.x_max());
+  bounds.setLow(1, geo.origin_y);
+  bounds.setHigh(1, geo.y_max());
+  out.space->setBounds(bounds);
+  out.space->setStateSamplerAllocator(
+      [sampler_seed](const ob::StateSpace* s) { return std::make_shared<SeededPlaneSampler>(s, sampler_seed); });
+  out.si = std::make_shared<ob::SpaceInformation>(out.space);
+  if (cfg.edge_check == PfRrtEdgeCheck::kDisc) {
+    out.si->setStateValidityChecker([&map, need](const ob::State* st) {
+      const auto* s = st->as<ob::RealVectorStateSpace::StateType>();
+      const double x = s->values[0], y = s->values[1];
+      return std::isfinite(x) && std::isfinite(y) && map.contains(x, y) && map.clearance(x, y) > need;
+    });
+    out.si->setStateValidityCheckingResolution(cfg.check_resolution_m / out.space->getMaximumExtent());
+  } else {
+    out.si->setStateValidityChecker([&terrain](const ob::State* st) {
+      const auto* s = st->as<ob::RealVectorStateSpace::StateType>();
+      const double x = s->values[0], y = s->values[1];
+      return std::isfinite(x) && std::isfinite(y) && terrain.node_valid(x, y);
+    });
+    out.si->setMotionValidator(std::make_shared<BodyMotionValidator>(out.si.get(), terrain));
+  }
+  out.si->setup();
+  return out;
+}
+
 }  // namespace
+
+const std::vector<std::pair<PfRrtNeighbours, std::string>>& pf_rrt_neighbours_names() {
+  static const std::vector<std::pair<PfRrtNeighbours, std::string>> names = {{PfRrtNeighbours::kRadius, "radius"},
+                                                                             {PfRrtNeighbours::kKNearest, "k_nearest"}};
+  return names;
+}
+
+const std::vector<std::pair<PfRrtEdgeCheck, std::string>>& pf_rrt_edge_check_names() {
+  static const std::vector<std::pair<PfRrtEdgeCheck, std::string>> names = {{PfRrtEdgeCheck::kBody, "body"},
+                                                                            {PfRrtEdgeCheck::kDisc, "disc"}};
+  return names;
+}
+
+const std::vector<std::pair<PfRrtBodyLattice, std::string>>& pf_rrt_body_lattice_names() {
+  static const std::vector<std::pair<PfRrtBodyLattice, std::string>> names = {{PfRrtBodyLattice::kRobot, "robot"},
+                                                                              {PfRrtBodyLattice::kPutn, "putn"}};
+  return names;
+}
+
+const std::vector<std::pair<PfRrtEdgeLength, std::string>>& pf_rrt_edge_length_names() {
+  static const std::vector<std::pair<PfRrtEdgeLength, std::string>> names = {{PfRrtEdgeLength::kSurface, "surface"},
+                                                                             {PfRrtEdgeLength::kPlane, "plane"}};
+  return names;
+}
+
+PfRrtConfig PfRrtConfig::preset(const std::string& name, const std::string& prefix) {
+  PfRrtConfig c;
+  if (name == "putn") return c;
+  if (name == "capbench") {
+    c.preset_name = name;
+    c.steer_m = 1.0;
+    c.neighbours = PfRrtNeighbours::kKNearest;
+    c.edge_check = PfRrtEdgeCheck::kDisc;
+    c.edge_length = PfRrtEdgeLength::kPlane;
+    c.traversability.window_rounding = WindowRounding::kRound;
+    c.traversability.w_slope_per_deg = 1.0 / 35.0;
+    c.traversability.spread_test = SpreadTest::kNone;
+    return c;
+  }
+  if (name == "putn_real") {
+    // PUTN's configuration for its real robot (putn_planning/config/for_real_scenarios/
+    // general.yaml): the same rules, a gentler slope weight (tau reaches 1 on slope
+    // alone at 33 deg, not 10), a larger fit window and a shorter step.
+    c.preset_name = name;
+    c.steer_m = 0.3;
+    c.traversability.fit_radius_m = 0.6;
+    c.traversability.w_total = 0.5;
+    c.traversability.w_flatness = 2000.0;
+    c.traversability.w_slope_per_deg = 0.03;
+    c.traversability.w_sparsity = 0.2;
+    c.traversability.ratio_max = 0.1;
+    return c;
+  }
+  throw InputError("<cli>", prefix + ".preset",
+                   "unknown preset '" + excerpt(name) + "' (known: putn, putn_real, capbench)");
+}
 
 void PfRrtConfig::fields(settings::Visitor& v) {
   using settings::above;
   using settings::closed;
+  using settings::described;
   constexpr double inf = std::numeric_limits<double>::infinity();
-  v.number("steer_m", steer_m, above("m", 0, inf, "RRT* range, also the rewiring radius"));
+  v.choice("preset", preset_name, preset_names(),
+           described("the settings the others start from: PUTN's PF-RRT* (putn) or capbench's earlier form"));
+  v.number("steer_m", steer_m, above("m", 0, inf, "RRT* range: a new node is at most this far from its nearest"));
+  settings::enumeration(v, "neighbours", neighbours, pf_rrt_neighbours_names(),
+                        described("parents and rewiring among every node within neighbour_radius_m (radius) or "
+                                  "OMPL's k-nearest within steer_m (k_nearest)"));
+  v.number("neighbour_radius_m", neighbour_radius_m,
+           above("m", 0, inf, "neighbours = radius: radius of the neighbourhood (>= steer_m)"));
   v.number("goal_bias", goal_bias, closed("", 0, 1, "probability of sampling the goal"));
   v.integer("iterations", iterations, closed("", 1, inf, "RRT* iterations per query (the budget)"));
   v.flag("stop_at_first_solution", stop_at_first_solution,
-         settings::described("return the first exact solution instead of using the whole budget"));
-  v.number("rewire_factor", rewire_factor, closed("", 1, inf, "OMPL's k_rrt scale"));
+         described("return the first exact solution instead of using the whole budget"));
+  v.number("rewire_factor", rewire_factor, closed("", 1, inf, "neighbours = k_nearest: OMPL's k_rrt scale"));
   v.number("goal_tolerance_m", goal_tolerance_m, above("m", 0, inf, "a node this close to the goal reaches it"));
+  settings::enumeration(v, "edge_check", edge_check, pf_rrt_edge_check_names(),
+                        described("an edge is valid when the body lattice swept along it is clear (body) or a 2-D "
+                                  "clearance disc along it is (disc)"));
+  settings::enumeration(v, "body_lattice", body_lattice, pf_rrt_body_lattice_names(),
+                        described("edge_check = body: the cross-section from the robot's body box (robot) or "
+                                  "PUTN's 0.6 x 0.4 m at 0.7 m (putn)"));
+  v.number("body_margin_m", body_margin_m, closed("m", 0, inf, "edge_check = body: added to the lattice's half-width"));
+  v.integer("body_check_steps", body_check_steps,
+            closed("", 1, 1000, "edge_check = body: lattice stations along an edge, minus one"));
+  v.integer("body_lateral_points", body_lateral_points,
+            closed("", 1, 100, "edge_check = body: lattice points across the body"));
+  v.integer("body_vertical_points", body_vertical_points,
+            closed("", 1, 100, "edge_check = body: lattice points along the ground normal"));
+  settings::enumeration(v, "edge_length", edge_length, pf_rrt_edge_length_names(),
+                        described("length in the edge cost: 3-D between the nodes' body centres (surface) or "
+                                  "2-D (plane)"));
   v.number("clearance_margin_m", clearance_margin_m,
-           closed("m", 0, inf, "added to the robot's circumscribed radius for the obstacle check"));
-  v.number("check_resolution_m", check_resolution_m, above("m", 0, inf, "spacing of validity checks along an edge"));
+           closed("m", 0, inf, "edge_check = disc: added to the robot's circumscribed radius"));
+  v.number("check_resolution_m", check_resolution_m,
+           above("m", 0, inf, "edge_check = disc: spacing of validity checks along an edge"));
   v.number("path_spacing_m", path_spacing_m, above("m", 0, inf, "spacing of the returned poses"));
   v.flag("grid_neighbours", grid_neighbours,
-         settings::described("nearest neighbours from a steer-range grid (false: OMPL's GNAT, the same tree)"));
+         described("nearest neighbours from a grid (false: OMPL's GNAT, the same tree; k_nearest only)"));
   v.group("traversability", [this](settings::Visitor& g) { traversability.fields(g); });
 }
 
 void PfRrtConfig::set(const std::string& key, const std::string& value) {
+  if (key == "preset") {
+    *this = preset(value);
+    return;
+  }
   if (!settings::set(settings::of(*this), key, value, "<cli>", "pf_rrt."))
     settings::unknown_key(settings::of(*this), key, "<cli>", "pf_rrt.");
 }
@@ -251,14 +391,160 @@ void PfRrtConfig::set(const std::string& key, const std::string& value) {
 void PfRrtConfig::validate(const std::string& prefix) const {
   settings::validate(settings::of(*this), "<config>", prefix + ".");
   traversability.validate(prefix + ".traversability");
+  if (neighbours == PfRrtNeighbours::kRadius) {
+    if (!grid_neighbours)
+      throw InputError("<config>", prefix + ".grid_neighbours",
+                       "= false: neighbours = radius needs the grid (GNAT answers OMPL's own radius)");
+    if (!(neighbour_radius_m >= steer_m)) {
+      std::ostringstream s;
+      s << "= " << neighbour_radius_m << ": must be >= steer_m (" << steer_m << ") with neighbours = radius";
+      throw InputError("<config>", prefix + ".neighbour_radius_m", s.str());
+    }
+  }
+}
+
+PfRrtBody pf_rrt_body(const RobotSpec& robot, const PfRrtConfig& cfg) {
+  PfRrtBody b;
+  if (cfg.body_lattice == PfRrtBodyLattice::kPutn) {
+    // PUTN_classes.cpp, World::collisionFree: offsets 0.15 y, y = -2..2, and 0.1 z,
+    // z = -2..2, about the node centre h_surf_car = 0.7 m up the normal.
+    b.half_width_m = 0.3;
+    b.centre_m = 0.7;
+    b.half_height_m = 0.2;
+  } else {
+    b.half_width_m = 0.5 * robot.body_width;
+    b.centre_m = 0.5 * (robot.ground_clearance + robot.body_height);
+    b.half_height_m = 0.5 * (robot.body_height - robot.ground_clearance);
+  }
+  b.half_width_m += cfg.body_margin_m;
+  return b;
+}
+
+PfRrtTerrain::PfRrtTerrain(const TerrainMap& map, const PfRrtConfig& cfg, const PfRrtBody& body)
+    : map_(map),
+      cfg_(cfg),
+      body_(body),
+      ox_(map.geometry().origin_x),
+      oy_(map.geometry().origin_y),
+      inv_res_(1.0 / map.geometry().resolution),
+      nx_(map.geometry().nx),
+      ny_(map.geometry().ny),
+      h_(map.heightfield().data().data()) {
+  const std::size_t n = static_cast<std::size_t>(map.geometry().nx) * map.geometry().ny;
+  tau_.assign(n, -1.0f);
+  normal_.assign(n, Eigen::Vector3d::UnitZ());
+}
+
+std::size_t PfRrtTerrain::sample(double x, double y) const {
+  const auto& g = map_.geometry();
+  const int i = std::clamp(static_cast<int>(std::lround((x - g.origin_x) / g.resolution)), 0, g.nx - 1);
+  const int j = std::clamp(static_cast<int>(std::lround((y - g.origin_y) / g.resolution)), 0, g.ny - 1);
+  return static_cast<std::size_t>(j) * g.nx + i;
+}
+
+void PfRrtTerrain::fill(std::size_t c) const {
+  const auto& g = map_.geometry();
+  const int i = static_cast<int>(c % static_cast<std::size_t>(g.nx)), j = static_cast<int>(c / static_cast<std::size_t>(g.nx));
+  const Traversability t = putn_traversability(map_, g.x_of(i), g.y_of(j), cfg_.traversability);
+  tau_[c] = static_cast<float>(t.tau);
+  normal_[c] = t.normal;
+}
+
+double PfRrtTerrain::tau(double x, double y) const {
+  const std::size_t c = sample(x, y);
+  if (tau_[c] < 0) fill(c);
+  return tau_[c];
+}
+
+Eigen::Vector3d PfRrtTerrain::normal(double x, double y) const {
+  const std::size_t c = sample(x, y);
+  if (tau_[c] < 0) fill(c);
+  return normal_[c];
+}
+
+Eigen::Vector3d PfRrtTerrain::node_centre(double x, double y) const {
+  const double ground = map_.heightfield().data()[sample(x, y)];
+  return Eigen::Vector3d(x, y, ground) + body_.centre_m * normal(x, y);
+}
+
+double PfRrtTerrain::edge_length(double x0, double y0, double x1, double y1) const {
+  if (cfg_.edge_length == PfRrtEdgeLength::kSurface) return (node_centre(x1, y1) - node_centre(x0, y0)).norm();
+  // As RealVectorStateSpace::distance computes it (the planner's earlier cost, to the bit).
+  const double dx = x0 - x1, dy = y0 - y1;
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+double PfRrtTerrain::edge_cost(double x0, double y0, double x1, double y1) const {
+  return putn_edge_cost(edge_length(x0, y0, x1, y1), tau(x0, y0), tau(x1, y1));
+}
+
+bool PfRrtTerrain::node_valid(double x, double y) const { return map_.contains(x, y) && !map_.is_obstacle(x, y); }
+
+bool PfRrtTerrain::solid(const Eigen::Vector3d& p) const { return solid_at(p); }
+
+// The sweep's inner loop: GridGeometry::contains and the nearest sample, inline.
+inline bool PfRrtTerrain::solid_at(const Eigen::Vector3d& p) const {
+  const double fx = (p.x() - ox_) * inv_res_, fy = (p.y() - oy_) * inv_res_;
+  constexpr double eps = 1e-9;
+  if (!(fx >= -eps && fy >= -eps && fx <= nx_ - 1 + eps && fy <= ny_ - 1 + eps)) return true;  // PUTN: off its grid is not free
+  const int i = std::min(nx_ - 1, static_cast<int>(std::max(0.0, fx) + 0.5));
+  const int j = std::min(ny_ - 1, static_cast<int>(std::max(0.0, fy) + 0.5));
+  return p.z() < h_[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i)];
+}
+
+bool PfRrtTerrain::body_sweep_free(double x0, double y0, double x1, double y1) const {
+  const Eigen::Vector3d p0 = node_centre(x0, y0), p1 = node_centre(x1, y1);
+  const Eigen::Vector3d n0 = normal(x0, y0), n1 = normal(x1, y1);
+  const Eigen::Vector3d d = p1 - p0;
+  const double len = d.norm();
+  // PUTN's e_x, d - (d . e_z) d, is a multiple of the chord d: the lattice's "across"
+  // axis is e_z x (chord direction), not normalised (as PUTN's), so it shortens where
+  // the chord leaves the ground plane. A zero-length edge keeps +x.
+  const Eigen::Vector3d ex = len > 0 ? Eigen::Vector3d(d / len) : Eigen::Vector3d::UnitX();
+  const auto offsets = [](int n, double half) {
+    std::vector<double> o(static_cast<std::size_t>(n), 0.0);
+    for (int k = 0; k < n && n > 1; ++k) o[static_cast<std::size_t>(k)] = half * (2.0 * k / (n - 1) - 1.0);
+    return o;
+  };
+  const std::vector<double> across = offsets(cfg_.body_lateral_points, body_.half_width_m);
+  const std::vector<double> up = offsets(cfg_.body_vertical_points, body_.half_height_m);
+  const int steps = cfg_.body_check_steps;
+  for (int s = 0; s <= steps; ++s) {
+    const double f = static_cast<double>(s) / steps;
+    const Eigen::Vector3d c = p0 + d * f;
+    const Eigen::Vector3d ez = (n0 + (n1 - n0) * f).normalized();
+    const Eigen::Vector3d ey = ez.cross(ex);
+    for (double a : across)
+      for (double b : up)
+        if (solid_at(c + a * ey + b * ez)) return false;
+  }
+  return true;
 }
 
 PfRrtStar::PfRrtStar(const RobotSpec& robot, PfRrtConfig cfg, std::uint64_t seed)
-    : cfg_(std::move(cfg)), seed_(seed), robot_radius_(0.5 * std::hypot(robot.body_length, robot.body_width)) {
+    : cfg_(std::move(cfg)),
+      seed_(seed),
+      robot_radius_(0.5 * std::hypot(robot.body_length, robot.body_width)),
+      body_(pf_rrt_body(robot, cfg_)) {
   cfg_.validate();
   // OMPL prints progress on stdout, which would corrupt the CLI's JSON; its log level
   // is process-wide, and errors still get through.
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+}
+
+double PfRrtStar::goal_clearance_m() const {
+  return cfg_.edge_check == PfRrtEdgeCheck::kDisc ? robot_radius_ + cfg_.clearance_margin_m : body_.half_width_m;
+}
+
+bool PfRrtStar::edge_valid(const TerrainMap& map, double x0, double y0, double x1, double y1) const {
+  const PfRrtTerrain terrain(map, cfg_, body_);
+  const PlaneSpace ps = make_space(map, cfg_, terrain, robot_radius_ + cfg_.clearance_margin_m, 0);
+  ob::ScopedState<ob::RealVectorStateSpace> a(ps.space), b(ps.space);
+  a[0] = x0;
+  a[1] = y0;
+  b[0] = x1;
+  b[1] = y1;
+  return ps.si->isValid(a.get()) && ps.si->checkMotion(a.get(), b.get());
 }
 
 GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, double goal_x, double goal_y) {
@@ -266,10 +552,9 @@ GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, doub
   GlobalPlanResult res;
   res.path.spacing = cfg_.path_spacing_m;
   const auto& geo = map.geometry();
+  const bool disc = cfg_.edge_check == PfRrtEdgeCheck::kDisc;
   const double need = robot_radius_ + cfg_.clearance_margin_m;
-  auto valid_xy = [&map, need](double x, double y) {
-    return std::isfinite(x) && std::isfinite(y) && map.contains(x, y) && map.clearance(x, y) > need;
-  };
+  const PfRrtTerrain terrain(map, cfg_, body_);
   auto where = [](const char* what, double x, double y) {
     std::ostringstream s;
     s << what << " (" << x << ", " << y << ")";
@@ -277,49 +562,41 @@ GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, doub
   };
   for (int k = 0; k < 2; ++k) {
     const double x = k ? goal_x : start.x, y = k ? goal_y : start.y;
-    if (!valid_xy(x, y)) {
+    const bool on_map = std::isfinite(x) && std::isfinite(y) && map.contains(x, y);
+    const bool ok = on_map && (disc ? map.clearance(x, y) > need : terrain.node_valid(x, y));
+    if (!ok) {
       res.status = PlanStatus::kInfeasibleStart;
       res.message = where(k ? "goal" : "start", x, y) +
-                    (map.contains(x, y) ? " is closer to an obstacle than the robot radius plus pf_rrt.clearance_margin_m"
-                                        : " is off the map");
+                    (!on_map ? " is off the map"
+                     : disc  ? " is closer to an obstacle than the robot radius plus pf_rrt.clearance_margin_m"
+                             : " is on an obstacle sample");
       return res;
     }
   }
 
-  auto space = std::make_shared<ob::RealVectorStateSpace>(2);
-  ob::RealVectorBounds bounds(2);
-  bounds.setLow(0, geo.origin_x);
-  bounds.setHigh(0, geo.x_max());
-  bounds.setLow(1, geo.origin_y);
-  bounds.setHigh(1, geo.y_max());
-  space->setBounds(bounds);
-  const std::uint64_t sampler_seed = Rng::mix(seed_, 0x73616d70ull);
-  space->setStateSamplerAllocator(
-      [sampler_seed](const ob::StateSpace* s) { return std::make_shared<SeededPlaneSampler>(s, sampler_seed); });
-  auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker([valid_xy](const ob::State* st) {
-    const auto* s = st->as<ob::RealVectorStateSpace::StateType>();
-    return valid_xy(s->values[0], s->values[1]);
-  });
-  si->setStateValidityCheckingResolution(cfg_.check_resolution_m / space->getMaximumExtent());
-  si->setup();
-
+  const PlaneSpace ps = make_space(map, cfg_, terrain, need, Rng::mix(seed_, 0x73616d70ull));
+  const auto& si = ps.si;
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<ob::RealVectorStateSpace> s0(space), s1(space);
+  ob::ScopedState<ob::RealVectorStateSpace> s0(ps.space), s1(ps.space);
   s0[0] = start.x;
   s0[1] = start.y;
   s1[0] = goal_x;
   s1[1] = goal_y;
   pdef->setStartAndGoalStates(s0, s1, cfg_.goal_tolerance_m);
-  auto objective = std::make_shared<PutnObjective>(si, map, cfg_.traversability);
+  auto objective = std::make_shared<PutnObjective>(si, terrain);
   pdef->setOptimizationObjective(objective);
 
   auto planner = std::make_shared<SeededRRTstar>(si, static_cast<std::uint32_t>(Rng::mix(seed_, 0x676f616cull)));
+  const bool radius = cfg_.neighbours == PfRrtNeighbours::kRadius;
   planner->setRange(cfg_.steer_m);
   planner->setGoalBias(cfg_.goal_bias);
   planner->setRewireFactor(cfg_.rewire_factor);
-  planner->setKNearest(true);
-  if (cfg_.grid_neighbours) planner->use_grid_neighbours(geo.origin_x, geo.origin_y, geo.x_max(), geo.y_max(), cfg_.steer_m);
+  planner->setKNearest(!radius);
+  if (cfg_.grid_neighbours) {
+    const double cell = radius ? std::max(cfg_.steer_m, cfg_.neighbour_radius_m) : cfg_.steer_m;
+    planner->use_grid_neighbours(geo.origin_x, geo.origin_y, geo.x_max(), geo.y_max(), cell, cfg_.steer_m,
+                                 radius ? cfg_.neighbour_radius_m : 0.0);
+  }
   planner->setProblemDefinition(pdef);
   planner->setup();
 
@@ -357,6 +634,7 @@ GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, doub
     pts.push_back({goal_x, goal_y, 0.0});
   }
   stats_.cost = cost;
+  stats_.waypoints = pts;
   res.path = resample_path(pts, cfg_.path_spacing_m);
   res.status = PlanStatus::kOk;
   return res;

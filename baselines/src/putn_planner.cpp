@@ -101,8 +101,8 @@ void PutnNmpcConfig::fields(settings::Visitor& v) {
   v.integer("nmpc_max_iterations", max_iterations, closed("", 1, inf, "Ceres iterations per NMPC solve"));
 }
 
-PfRrtConfig PutnConfig::tree_defaults() {
-  PfRrtConfig t;
+PfRrtConfig PutnConfig::tree_defaults(const std::string& preset) {
+  PfRrtConfig t = PfRrtConfig::preset(preset, "putn.tree");
   t.iterations = 1500;
   return t;
 }
@@ -128,6 +128,17 @@ void PutnConfig::fields(settings::Visitor& v) {
 }
 
 void PutnConfig::set(const std::string& key, const std::string& value) {
+  if (key == "tree.preset") {
+    PutnConfig copy = *this;
+    copy.tree = tree_defaults(value);
+    try {
+      copy.validate();
+    } catch (const InputError& e) {
+      throw InputError("<cli>", e.field(), e.rule());
+    }
+    *this = copy;
+    return;
+  }
   settings::set_validated(*this, key, value, "putn.");
 }
 
@@ -173,11 +184,13 @@ PlanResult PutnPlanner::plan(const PlanningProblem& pb) {
     path = pb.global_path->poses;
   } else {
     if (tree_path_.empty() || calls_ % cfg_.tree_replan_every == 0) {
-      const auto lg = baseline_util::clamp_goal_to_map(map, robot, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin);
-      // PF-RRT*'s own goal test (the robot's circumradius plus its clearance margin):
-      // a clamped goal that fails it is only a point on the way, so a free one near it
-      // serves; a real goal inside the map is kept, and fails if it is blocked.
-      const double need = 0.5 * std::hypot(robot_.body_length, robot_.body_width) + cfg_.tree.clearance_margin_m;
+      const auto lg = baseline_util::clamp_goal_to_map(map, robot, pb.goal_x, pb.goal_y, pb.goal_yaw, cfg_.goal_margin,
+                                                       RobotModel::from_robot(robot_));
+      // PF-RRT*'s clearance for a goal reachable from every side (PfRrtStar::
+      // goal_clearance_m): a clamped goal that fails it is only a point on the way, so a
+      // free one near it serves; a real goal inside the map is kept, and fails if it is
+      // blocked.
+      const double need = rrt_->goal_clearance_m();
       Pose2 goal = lg.goal;
       if (lg.clamped) {
         const auto c = baseline_util::free_goal_candidates(

@@ -94,6 +94,10 @@ void run_path(const PathArgs& a) {
     if (std::isfinite(st.min_clearance_m)) j["min_clearance_m"] = round_to(st.min_clearance_m, 1e-4);
     else j["min_clearance_m"] = nullptr;  // no obstacle on the map
     j["footprint_collisions"] = st.footprint_collisions;
+    // The robot standing on the path (its contact rectangle's plane, heading the path's).
+    const PathAttitude att = path_attitude(map, r.path, robot);
+    j["max_pitch_deg"] = round_to(att.max_pitch_rad * 180.0 / M_PI, 1e-3);
+    j["max_roll_deg"] = round_to(att.max_roll_rad * 180.0 / M_PI, 1e-3);
     j["poses"] = r.path.poses.size();
     j["spacing_m"] = r.path.spacing;
   }

@@ -22,7 +22,10 @@ GlobalPlanOutcome plan_global_path(const std::string& source, const RobotSpec& r
   try {
     auto planner = make_global_path_source(source, robot, seed, set);
     g.result = planner->plan(prior, start, goal_x, goal_y);
-    if (g.result.status == PlanStatus::kOk) g.path = std::make_shared<const GlobalPath>(g.result.path);
+    if (g.result.status == PlanStatus::kOk) {
+      g.path = std::make_shared<const GlobalPath>(g.result.path);
+      g.attitude = path_attitude(prior, *g.path, robot);
+    }
   } catch (const std::exception& ex) {
     g.error = ex.what();
   }
@@ -86,6 +89,10 @@ EpisodeOutcome run_episode_job(const EpisodeJob& job) {
         o.global_path = plan.path;
         global_json["poses"] = plan.path->poses.size();
         global_json["length_m"] = plan.path->length();
+        if (plan.attitude) {
+          global_json["max_pitch_rad"] = plan.attitude->max_pitch_rad;
+          global_json["max_roll_rad"] = plan.attitude->max_roll_rad;
+        }
       } else {
         o.own_status = kGlobalPlanFailed;
         detail = "global plan: " + to_string(plan.result.status) + ": " + plan.result.message;

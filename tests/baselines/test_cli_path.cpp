@@ -24,6 +24,11 @@ TEST(CliPath, HybridAStarOnHillinessPrintsJsonAndWritesCsv) {
   EXPECT_GT(j["length_m"].get<double>(), j["straight_line_m"].get<double>());
   EXPECT_GE(j["solve_ms"].get<double>(), 0.0);
   EXPECT_TRUE(j.contains("min_clearance_m"));
+  // The robot standing on the path (path_attitude): it tilts, and less than the faces.
+  EXPECT_GT(j["max_pitch_deg"].get<double>(), 0.0);
+  EXPECT_GT(j["max_roll_deg"].get<double>(), 0.0);
+  EXPECT_LT(j["max_pitch_deg"].get<double>(), 40.0);
+  EXPECT_LT(j["max_roll_deg"].get<double>(), 40.0);
   const std::string csv = read_file(out);
   EXPECT_EQ(csv.rfind("x,y,yaw,z,slope_deg\n", 0), 0u);
   EXPECT_EQ(count_lines(csv), j["poses"].get<int>() + 1);
@@ -38,6 +43,10 @@ TEST(CliPath, PfRrtRepeatsAcrossProcesses) {
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_EQ(nlohmann::json::parse(a.out)["footprint_collisions"], 0);
   EXPECT_EQ(read_file(d.file("a.csv")), read_file(d.file("b.csv")));
+  // The capbench preset is another planner: another path.
+  const CliResult c = run_cli(args + d.file("c.csv") + " --param preset=capbench");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(read_file(d.file("a.csv")), read_file(d.file("c.csv")));
 }
 
 TEST(CliPath, BadInputExitsTwoWithOneLineAndNoFile) {
@@ -50,6 +59,8 @@ TEST(CliPath, BadInputExitsTwoWithOneLineAndNoFile) {
         "path " + world("hilliness.yaml") + " --source hybrid_astar --start 80,3,0 --out " + out,
         "path " + world("hilliness.yaml") + " --source pf_rrt --goal 3,-9 --out " + out,
         "path " + world("hilliness.yaml") + " --source pf_rrt --param steer_m=-2 --out " + out,
+        "path " + world("hilliness.yaml") + " --source pf_rrt --param preset=ompl --out " + out,
+        "path " + world("hilliness.yaml") + " --source pf_rrt --param edge_check=none --out " + out,
         "path /no/such.yaml --source pf_rrt --out " + out}) {
     const CliResult r = run_cli(args);
     EXPECT_EQ(r.code, 2) << args;

@@ -15,6 +15,8 @@ using namespace capbench::testing;
 
 namespace {
 
+PfRrtConfig capbench_preset() { return PfRrtConfig::preset("capbench"); }
+
 bool same_path(const GlobalPath& a, const GlobalPath& b) {
   if (a.poses.size() != b.poses.size()) return false;
   for (std::size_t k = 0; k < a.poses.size(); ++k)
@@ -35,10 +37,11 @@ TEST(PfRrt, HillinessDefaultTaskReachesTheHillTop) {
   EXPECT_GT(p.last_stats().cost, r.path.length());  // every edge costs at least 1.2 x its length
 }
 
-TEST(PfRrt, HillinessDefaultTaskAvoidsTheSteepFaces) {
+// capbench's earlier form (slope weight 1/35 per degree) goes round the > 40 deg faces.
+TEST(PfRrt, HillinessDefaultTaskAvoidsTheSteepFacesWithTheCapbenchPreset) {
   const LoadedWorld w("hilliness.yaml");
   const Task& t = w.world.tasks.front();
-  PfRrtStar p(w.robot, {}, 1);
+  PfRrtStar p(w.robot, capbench_preset(), 1);
   const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
   ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
   ASSERT_GE(r.path.poses.size(), 2u);
@@ -54,14 +57,14 @@ TEST(PfRrt, HillinessDefaultTaskAvoidsTheSteepFaces) {
 
 // The faces are avoided by cost, not by a seed's luck: other seeds also go round them,
 // along different paths of similar PUTN cost (seeds 1-5 measured 33.7-35.5).
-TEST(PfRrt, HillinessOtherSeedsAlsoAvoidTheFacesAtSimilarCost) {
+TEST(PfRrt, HillinessOtherSeedsAlsoAvoidTheFacesAtSimilarCostWithTheCapbenchPreset) {
   const LoadedWorld w("hilliness.yaml");
   const Task& t = w.world.tasks.front();
-  PfRrtStar ref(w.robot, {}, 1);
+  PfRrtStar ref(w.robot, capbench_preset(), 1);
   const GlobalPlanResult r1 = ref.plan(w.map, t.start, t.goal_x, t.goal_y);
   ASSERT_EQ(r1.status, PlanStatus::kOk) << r1.message;
   for (std::uint64_t seed : {2u, 4u}) {
-    PfRrtStar p(w.robot, {}, seed);
+    PfRrtStar p(w.robot, capbench_preset(), seed);
     const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
     ASSERT_EQ(r.status, PlanStatus::kOk) << seed << ": " << r.message;
     EXPECT_FALSE(same_path(r.path, r1.path)) << seed;
@@ -70,15 +73,33 @@ TEST(PfRrt, HillinessOtherSeedsAlsoAvoidTheFacesAtSimilarCost) {
   }
 }
 
+// With PUTN's weights every slope over 10 deg saturates tau, so a hill flank costs the
+// same as a > 40 deg face and the shortest crossing of the steep ground wins: PF-RRT*
+// goes up a face (the cost counts tau = 1 nodes, about 1000 per metre each).
+TEST(PfRrt, HillinessPutnWeightsCrossAFace) {
+  const LoadedWorld w("hilliness.yaml");
+  const Task& t = w.world.tasks.front();
+  PfRrtStar p(w.robot, {}, 1);
+  const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  EXPECT_GT(measure_path(w.map, r.path, w.robot).max_slope_deg, 40.0);
+  EXPECT_GT(p.last_stats().cost, 1000.0);
+}
+
+// Both edge checks keep the body's footprint off the trees; the disc keeps the centre
+// line the robot's circumradius (plus margin) away, the body lattice only its half-width.
 TEST(PfRrt, ForestPathsKeepTheFootprintOffEveryTree) {
   const LoadedWorld w("forest.yaml");
-  PfRrtStar p(w.robot, {}, 5);
-  for (const auto& t : w.world.tasks) {
-    const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
-    ASSERT_EQ(r.status, PlanStatus::kOk) << t.name << ": " << r.message;
-    const GlobalPathStats st = measure_path(w.map, r.path, w.robot);
-    EXPECT_EQ(st.footprint_collisions, 0u) << t.name;
-    EXPECT_GT(st.min_clearance_m, p.robot_radius()) << t.name;
+  for (const PfRrtConfig& cfg : {PfRrtConfig{}, capbench_preset()}) {
+    PfRrtStar p(w.robot, cfg, 5);
+    const bool disc = cfg.edge_check == PfRrtEdgeCheck::kDisc;
+    for (const auto& t : w.world.tasks) {
+      const GlobalPlanResult r = p.plan(w.map, t.start, t.goal_x, t.goal_y);
+      ASSERT_EQ(r.status, PlanStatus::kOk) << cfg.preset_name << " " << t.name << ": " << r.message;
+      const GlobalPathStats st = measure_path(w.map, r.path, w.robot);
+      EXPECT_EQ(st.footprint_collisions, 0u) << cfg.preset_name << " " << t.name;
+      EXPECT_GT(st.min_clearance_m, disc ? p.robot_radius() : p.body().half_width_m) << cfg.preset_name << " " << t.name;
+    }
   }
 }
 
@@ -153,10 +174,13 @@ TEST(GlobalSources, FactoryNamesAndErrors) {
 TEST(PfRrt, SettingsDeclareEveryFieldAndRoundTrip) {
   PfRrtConfig c;
   const auto keys = settings::keys(settings::of(c), "");
-  EXPECT_EQ(keys.size(), 10u + 8u);
-  for (const char* k : {"check_resolution_m", "path_spacing_m", "grid_neighbours", "stop_at_first_solution",
-                        "traversability.w_sparsity", "traversability.ratio_max"})
+  EXPECT_EQ(keys.size(), 20u + 11u);
+  for (const char* k : {"preset", "neighbours", "neighbour_radius_m", "edge_check", "body_lattice", "body_margin_m",
+                        "body_check_steps", "body_lateral_points", "body_vertical_points", "edge_length",
+                        "check_resolution_m", "path_spacing_m", "grid_neighbours", "stop_at_first_solution",
+                        "traversability.w_sparsity", "traversability.ratio_max", "traversability.spread_test"})
     EXPECT_TRUE(has_key(keys, k)) << k;
+  EXPECT_EQ(keys.front(), "preset");  // first, so that the saved keys in order rebuild a config
   expect_unknown_key([&] { c.set("steer", "1"); }, "pf_rrt.steer");
   try {
     c.set("iterations", "many");
@@ -164,7 +188,26 @@ TEST(PfRrt, SettingsDeclareEveryFieldAndRoundTrip) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "pf_rrt.iterations");
   }
+  // neighbours = radius answers with the grid only, and needs a radius at least the steer.
+  c.set("grid_neighbours", "false");
+  try {
+    c.validate();
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "pf_rrt.grid_neighbours");
+  }
+  c = PfRrtConfig{};
+  c.set("neighbour_radius_m", "0.3");
+  try {
+    c.validate();
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "pf_rrt.neighbour_radius_m");
+    EXPECT_NE(e.rule().find("steer_m"), std::string::npos) << e.rule();
+  }
+  c = PfRrtConfig{};
   c.set("check_resolution_m", "0.02");
+  c.set("neighbours", "k_nearest");
   c.set("grid_neighbours", "false");
   c.set("traversability.w_flatness", "500");
   c.set("iterations", "777");
@@ -181,6 +224,178 @@ TEST(PfRrt, SettingsDeclareEveryFieldAndRoundTrip) {
   const auto j = global_source_config("pf_rrt", RobotSpec{}, {{"iterations", "100"}});
   EXPECT_EQ(j["iterations"], 100);
   EXPECT_EQ(j["traversability"]["w_total"], 1.0);
+  EXPECT_EQ(j["preset"], "putn");
+}
+
+// Every departure of the capbench preset from PUTN's form is its own key, and the
+// preset replaces the whole config: given after another key it still goes first.
+TEST(PfRrt, PresetsSwitchEveryDeparture) {
+  const PfRrtConfig putn, old = capbench_preset();
+  EXPECT_EQ(putn.preset_name, "putn");
+  EXPECT_DOUBLE_EQ(putn.steer_m, 0.4);
+  EXPECT_EQ(putn.neighbours, PfRrtNeighbours::kRadius);
+  EXPECT_DOUBLE_EQ(putn.neighbour_radius_m, 1.0);
+  EXPECT_EQ(putn.edge_check, PfRrtEdgeCheck::kBody);
+  EXPECT_EQ(putn.edge_length, PfRrtEdgeLength::kSurface);
+  EXPECT_EQ(putn.traversability.spread_test, SpreadTest::kPutn);
+  EXPECT_EQ(putn.traversability.window_rounding, WindowRounding::kTruncate);
+  EXPECT_DOUBLE_EQ(putn.traversability.w_slope_per_deg, 0.1);
+  EXPECT_EQ(old.preset_name, "capbench");
+  EXPECT_DOUBLE_EQ(old.steer_m, 1.0);
+  EXPECT_EQ(old.neighbours, PfRrtNeighbours::kKNearest);
+  EXPECT_EQ(old.edge_check, PfRrtEdgeCheck::kDisc);
+  EXPECT_EQ(old.edge_length, PfRrtEdgeLength::kPlane);
+  EXPECT_EQ(old.traversability.spread_test, SpreadTest::kNone);
+  EXPECT_EQ(old.traversability.window_rounding, WindowRounding::kRound);
+  EXPECT_DOUBLE_EQ(old.traversability.w_slope_per_deg, 1.0 / 35.0);
+  const auto j = global_source_config("pf_rrt", RobotSpec{}, {{"steer_m", "0.7"}, {"preset", "capbench"}});
+  EXPECT_EQ(j["preset"], "capbench");
+  EXPECT_EQ(j["steer_m"], 0.7);
+  EXPECT_EQ(j["edge_check"], "disc");
+  // PUTN's real-robot configuration (for_real_scenarios/general.yaml).
+  const PfRrtConfig real = PfRrtConfig::preset("putn_real");
+  EXPECT_EQ(real.steer_m, 0.3);
+  EXPECT_EQ(real.traversability.fit_radius_m, 0.6);
+  EXPECT_EQ(real.traversability.w_total, 0.5);
+  EXPECT_EQ(real.traversability.w_flatness, 2000.0);
+  EXPECT_EQ(real.traversability.w_slope_per_deg, 0.03);
+  EXPECT_EQ(real.traversability.w_sparsity, 0.2);
+  EXPECT_EQ(real.traversability.ratio_max, 0.1);
+  EXPECT_EQ(real.edge_check, PfRrtConfig{}.edge_check);  // PUTN's rules otherwise
+  try {
+    make_global_path_source("pf_rrt", RobotSpec{}, 1, {{"preset", "ompl"}});
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "pf_rrt.preset");
+    EXPECT_NE(e.rule().find("putn, putn_real, capbench"), std::string::npos) << e.rule();
+  }
+}
+
+// PUTN steers 0.4 m but takes parents and rewires among every node within 1 m.
+// On open flat ground (tau 0 everywhere) from (2, 10) to (18, 10):
+//  - each iteration adds at most one node, at most steer_m from the tree, so the first
+//    solution needs at least ceil((16 - 0.2) / 0.4) = 40 iterations;
+//  - the path's edges are at most neighbour_radius_m long, and rewiring makes some of
+//    them longer than the steer.
+TEST(PfRrt, SteerAndNeighbourRadiusTakeEffect) {
+  const TerrainMap m = make_map(20.0, 0.1, [](double, double) { return 0.0; });
+  const auto longest_edge = [](const std::vector<Pose2>& w) {
+    double d = 0.0;
+    for (std::size_t k = 1; k < w.size(); ++k) d = std::max(d, std::hypot(w[k].x - w[k - 1].x, w[k].y - w[k - 1].y));
+    return d;
+  };
+  PfRrtConfig first;
+  first.stop_at_first_solution = true;
+  PfRrtStar a(RobotSpec{}, first, 1);
+  ASSERT_EQ(a.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0).status, PlanStatus::kOk);
+  EXPECT_GE(a.last_stats().first_solution_iteration, 40);
+  PfRrtConfig far = first;
+  far.steer_m = far.neighbour_radius_m = 2.0;
+  PfRrtStar b(RobotSpec{}, far, 1);
+  ASSERT_EQ(b.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0).status, PlanStatus::kOk);
+  EXPECT_LT(b.last_stats().first_solution_iteration, 40);  // 8 steps of 2 m would do
+
+  PfRrtConfig c;
+  c.iterations = 3000;
+  PfRrtStar p(RobotSpec{}, c, 1);
+  ASSERT_EQ(p.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0).status, PlanStatus::kOk);
+  EXPECT_LE(longest_edge(p.last_stats().waypoints), 1.0 + 1e-9);
+  EXPECT_GT(longest_edge(p.last_stats().waypoints), 0.4 + 0.1);
+  c.neighbour_radius_m = 0.5;
+  PfRrtStar q(RobotSpec{}, c, 1);
+  ASSERT_EQ(q.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0).status, PlanStatus::kOk);
+  EXPECT_LE(longest_edge(q.last_stats().waypoints), 0.5 + 1e-9);
+  // OMPL's k-nearest RRT* (the capbench preset's) rewires only within the steer.
+  c.neighbour_radius_m = 1.0;
+  c.neighbours = PfRrtNeighbours::kKNearest;
+  PfRrtStar k(RobotSpec{}, c, 1);
+  ASSERT_EQ(k.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0).status, PlanStatus::kOk);
+  EXPECT_LE(longest_edge(k.last_stats().waypoints), 0.4 + 1e-6);
+}
+
+// A tree beside a 35 deg side slope: the ground z = tan(35 deg) y rises towards +y, the
+// edge runs along the contour y = 0 from x = 3 to x = 7, and a trunk (samples 5 m tall)
+// stands downhill at x in [4.9, 5.1], y in {-0.8, -0.7}: 0.70 m from the centre line,
+// more than the disc's 0.5 hypot(0.93, 0.699) + 0.1 = 0.68 m.
+// A body standing on the slope leans downhill with its normal n = (0, -s, c): a lattice
+// point a across (e_y = (0, c, s)) and b up the normal from the ground at y = 0 lies at
+// y = a c - b s. PUTN's lattice (|a| <= 0.3, b in [0.5, 0.9]) reaches
+// y = -(0.3 c + 0.9 s) = -0.762 m: into the trunk. The Scout's body box (|a| <= 0.35,
+// b in [0.135, 0.348]) reaches -(0.3495 c + 0.348 s) = -0.486 m: clear.
+TEST(PfRrt, BodyCheckCatchesALeaningBodyTheDiscMisses) {
+  const double s = std::sin(35.0 * M_PI / 180.0), c = std::cos(35.0 * M_PI / 180.0);
+  EXPECT_NEAR(0.3 * c + 0.9 * s, 0.762, 1e-3);
+  EXPECT_NEAR(0.3495 * c + 0.348 * s, 0.486, 1e-3);
+  const auto slope = [](bool trunk) {
+    return make_map(10.0, 0.1, [trunk](double x, double y0) {
+      const double y = y0 - 5.0;  // the map spans y0 in [0, 10]: centre line at y0 = 5
+      const double z = std::tan(35.0 * M_PI / 180.0) * y;
+      const bool in = x > 4.85 && x < 5.15 && y > -0.85 && y < -0.65;
+      return trunk && in ? z + 5.0 : z;
+    });
+  };
+  const TerrainMap bare = slope(false), tree = slope(true);
+  EXPECT_NEAR(tree.clearance(5.0, 5.0), 0.7, 1e-9);
+  PfRrtConfig putn_body;
+  putn_body.body_lattice = PfRrtBodyLattice::kPutn;
+  const PfRrtStar disc(RobotSpec{}, capbench_preset()), robot(RobotSpec{}), putn(RobotSpec{}, putn_body);
+  EXPECT_NEAR(putn.body().centre_m, 0.7, 1e-12);
+  for (const PfRrtStar* p : {&disc, &robot, &putn}) EXPECT_TRUE(p->edge_valid(bare, 3.0, 5.0, 7.0, 5.0));
+  EXPECT_TRUE(disc.edge_valid(tree, 3.0, 5.0, 7.0, 5.0));
+  EXPECT_TRUE(robot.edge_valid(tree, 3.0, 5.0, 7.0, 5.0));
+  EXPECT_FALSE(putn.edge_valid(tree, 3.0, 5.0, 7.0, 5.0));
+  EXPECT_FALSE(putn.edge_valid(tree, 7.0, 5.0, 3.0, 5.0));  // the same edge the other way
+}
+
+// A log across the way (a ridge 0.3 m high with 35 deg flanks, too gentle for an obstacle
+// sample): the disc sees nothing; the Scout's body box, 0.135 m above the ground, sweeps
+// into it; PUTN's lattice, 0.5 m up, passes over.
+TEST(PfRrt, BodyCheckRejectsALogUnderTheChassis) {
+  const TerrainMap m = make_map(10.0, 0.1, [](double x, double) {
+    return std::max(0.0, 0.3 - std::abs(x - 5.0) * std::tan(35.0 * M_PI / 180.0));
+  });
+  EXPECT_EQ(m.obstacle_count(), 0u);
+  PfRrtConfig putn_body;
+  putn_body.body_lattice = PfRrtBodyLattice::kPutn;
+  const PfRrtStar disc(RobotSpec{}, capbench_preset()), robot(RobotSpec{}), putn(RobotSpec{}, putn_body);
+  EXPECT_TRUE(disc.edge_valid(m, 4.0, 5.0, 6.0, 5.0));
+  EXPECT_FALSE(robot.edge_valid(m, 4.0, 5.0, 6.0, 5.0));
+  EXPECT_TRUE(putn.edge_valid(m, 4.0, 5.0, 6.0, 5.0));
+  EXPECT_TRUE(robot.edge_valid(m, 4.0, 3.0, 4.0, 7.0));  // beside the log, along it
+}
+
+// The other way round: a trunk 0.5 m beside the centre line on flat ground is inside the
+// disc (0.68 m) but clear of the body (half-width 0.3495 m, no lean on flat ground).
+TEST(PfRrt, BodyCheckPassesATrunkTheDiscRejects) {
+  const TerrainMap m = make_map(10.0, 0.1, [](double x, double y) {
+    return std::abs(x - 5.0) < 0.05 && std::abs(y - 5.5) < 0.05 ? 5.0 : 0.0;
+  });
+  EXPECT_NEAR(m.clearance(5.0, 5.0), 0.5, 1e-9);
+  const PfRrtStar disc(RobotSpec{}, capbench_preset()), robot(RobotSpec{});
+  EXPECT_FALSE(disc.edge_valid(m, 3.0, 5.0, 7.0, 5.0));
+  EXPECT_TRUE(robot.edge_valid(m, 3.0, 5.0, 7.0, 5.0));
+  EXPECT_FALSE(robot.edge_valid(m, 3.0, 5.3, 7.0, 5.3));  // 0.2 m: the body sweeps it
+  PfRrtConfig wide;
+  wide.body_margin_m = 0.2;  // half-width 0.5495
+  EXPECT_FALSE(PfRrtStar(RobotSpec{}, wide).edge_valid(m, 3.0, 5.0, 7.0, 5.0));
+}
+
+// PUTN's edge length is between the nodes' body centres, which stand along the normals:
+// on a plane of slope a, an edge up the fall line of plan length L is L / cos(a) long.
+TEST(PfRrt, SurfaceEdgeLengthOnATiltedPlane) {
+  const double a = 20.0 * M_PI / 180.0;
+  const TerrainMap m = make_map(10.0, 0.1, [a](double x, double) { return std::tan(a) * x; });
+  PfRrtConfig surface, plane;
+  plane.edge_length = PfRrtEdgeLength::kPlane;
+  const PfRrtBody body = pf_rrt_body(RobotSpec{}, surface);
+  const PfRrtTerrain ts(m, surface, body), tp(m, plane, body);
+  EXPECT_NEAR(ts.edge_length(4.0, 5.0, 5.0, 5.0), 1.0 / std::cos(a), 1e-9);
+  EXPECT_NEAR(ts.edge_length(4.0, 4.0, 4.0, 5.0), 1.0, 1e-9);  // along the contour
+  EXPECT_NEAR(tp.edge_length(4.0, 5.0, 5.0, 5.0), 1.0, 1e-12);
+  // tau = 0.1 x 20 deg, saturated at 1: PUTN's cost factor 1 + 0.1 (2 / 0.0001).
+  EXPECT_NEAR(ts.tau(4.0, 5.0), 1.0, 1e-12);
+  EXPECT_NEAR(ts.edge_cost(4.0, 5.0, 5.0, 5.0), putn_edge_cost(1.0 / std::cos(a), 1.0, 1.0), 1e-6);
+  EXPECT_NEAR((ts.node_centre(4.0, 5.0) - Eigen::Vector3d(4.0, 5.0, 4.0 * std::tan(a))).norm(), body.centre_m, 1e-9);
 }
 
 TEST(GlobalSources, ResampleKeepsEndsAndSpacing) {
@@ -218,7 +433,7 @@ TEST(PfRrt, GridNeighboursGiveTheSamePathsAsGnat) {
     const auto& g = map.geometry();
     const double gx = c.local ? std::min(t.goal_x, g.x_max() - 0.5) : t.goal_x;
     const double gy = c.local ? std::clamp(t.goal_y, g.origin_y + 0.5, g.y_max() - 0.5) : t.goal_y;
-    PfRrtConfig grid, gnat;
+    PfRrtConfig grid = capbench_preset(), gnat = capbench_preset();
     grid.iterations = gnat.iterations = c.iterations;
     gnat.grid_neighbours = false;
     PfRrtStar a(w.robot, grid, c.seed), b(w.robot, gnat, c.seed);
@@ -232,4 +447,46 @@ TEST(PfRrt, GridNeighboursGiveTheSamePathsAsGnat) {
     EXPECT_EQ(a.last_stats().first_solution_iteration, b.last_stats().first_solution_iteration) << what;
   }
   EXPECT_GE(solved, 5);
+}
+
+// The robot's attitude along a path on a plane of slope a = 20 deg falling along -x:
+// up the fall line pitch = a and roll = 0; along the contour the reverse; on the
+// diagonal tan(pitch) = tan(a) cos 45 deg (14.43 deg) and sin(roll) = sin(a) sin 45 deg
+// (13.99 deg).
+TEST(GlobalSources, PathAttitudeOnATiltedPlane) {
+  const double a = 20.0 * M_PI / 180.0;
+  const TerrainMap m = make_map(10.0, 0.1, [a](double x, double) { return std::tan(a) * x; });
+  const RobotSpec robot;
+  const GlobalPath up = resample_path({{3.0, 5.0, 0.0}, {7.0, 5.0, 0.0}}, 0.1);
+  const GlobalPath across = resample_path({{5.0, 3.0, 0.0}, {5.0, 7.0, 0.0}}, 0.1);
+  const GlobalPath diagonal = resample_path({{3.0, 3.0, 0.0}, {6.0, 6.0, 0.0}}, 0.1);
+  const PathAttitude pu = path_attitude(m, up, robot);
+  EXPECT_EQ(pu.fitted_poses, up.poses.size());
+  EXPECT_NEAR(pu.max_pitch_rad, a, 1e-9);
+  EXPECT_NEAR(pu.max_roll_rad, 0.0, 1e-9);
+  const PathAttitude pa = path_attitude(m, across, robot);
+  EXPECT_NEAR(pa.max_pitch_rad, 0.0, 1e-9);
+  EXPECT_NEAR(pa.max_roll_rad, a, 1e-9);
+  const PathAttitude pd = path_attitude(m, diagonal, robot);
+  EXPECT_NEAR(pd.max_pitch_rad, std::atan(std::tan(a) * M_SQRT1_2), 1e-9);
+  EXPECT_NEAR(pd.max_roll_rad, std::asin(std::sin(a) * M_SQRT1_2), 1e-9);
+  EXPECT_NEAR(pd.max_pitch_rad * 180.0 / M_PI, 14.43, 0.01);
+  EXPECT_NEAR(pd.max_roll_rad * 180.0 / M_PI, 13.99, 0.01);
+  // Going down the fall line pitches as much (magnitudes).
+  const GlobalPath down = resample_path({{7.0, 5.0, 0.0}, {3.0, 5.0, 0.0}}, 0.1);
+  EXPECT_NEAR(path_attitude(m, down, robot).max_pitch_rad, a, 1e-9);
+}
+
+// Where the contact rectangle crosses from flat ground onto the slope, the fit is of
+// the rectangle, not of the ground under the centre: a step from 0 to 20 deg at x = 5.
+TEST(GlobalSources, PathAttitudeFitsTheContactRectangle) {
+  const double a = 20.0 * M_PI / 180.0;
+  const TerrainMap m = make_map(10.0, 0.1, [a](double x, double) { return std::tan(a) * std::max(0.0, x - 5.0); });
+  const RobotSpec robot;
+  const PathAttitude flat = path_attitude(m, resample_path({{1.0, 5.0, 0.0}, {4.7, 5.0, 0.0}}, 0.1), robot);
+  EXPECT_NEAR(flat.max_pitch_rad, 0.0, 1e-12);  // the rear half-wheelbase 0.249 m stays off the slope
+  const GlobalPath p = resample_path({{1.0, 5.0, 0.0}, {9.0, 5.0, 0.0}}, 0.1);
+  const PathAttitude at = path_attitude(m, p, robot);
+  EXPECT_NEAR(at.max_pitch_rad, a, 1e-9);
+  EXPECT_GE(p.poses[at.max_pitch_pose].x, 5.0 + 0.5 * robot.wheelbase - 0.1);  // all four wheels on the slope
 }

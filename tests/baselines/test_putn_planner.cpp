@@ -96,15 +96,17 @@ TEST(PutnPlanner, ClampedGoalInsideATreeMovesToAFreePoint) {
   ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
   ASSERT_GE(putn.smoothed_path().size(), 2u);
   const Pose2& end = putn.smoothed_path().back();
-  const double need = 0.5 * std::hypot(RobotSpec{}.body_length, RobotSpec{}.body_width);
-  EXPECT_GT(map.clearance(end.x, end.y), need);
+  // PF-RRT*'s body lattice (half-width 0.3495 m) clears the trunk from every side.
+  EXPECT_GT(map.clearance(end.x, end.y), 0.5 * RobotSpec{}.body_width);
   EXPECT_LE(std::hypot(end.x - 3.7, end.y), putn.config().goal_search_m + 0.3);
   EXPECT_GT(end.x, 2.0);  // still on the way to the goal
-  // With the search switched off the blocked goal is kept, and PF-RRT* refuses it.
-  PutnConfig off;
-  off.goal_search_m = 0.0;
-  PutnPlanner kept(RobotSpec{}, off);
-  EXPECT_EQ(kept.plan(problem(map, 10.0, 0.0)).status, PlanStatus::kInfeasibleStart);
+  // With the capbench tree the goal needs the disc's clearance, the circumradius plus 0.1.
+  PutnConfig old;
+  old.set("tree.preset", "capbench");
+  PutnPlanner disc(RobotSpec{}, old);
+  ASSERT_EQ(disc.plan(problem(map, 10.0, 0.0)).status, PlanStatus::kOk);
+  const Pose2& end_disc = disc.smoothed_path().back();
+  EXPECT_GT(map.clearance(end_disc.x, end_disc.y), 0.5 * std::hypot(RobotSpec{}.body_length, RobotSpec{}.body_width));
 }
 
 TEST(PutnPlanner, TargetOnlyFlatWorldWithScatteredTreesReachesTheGoalOnAMovingMap) {
@@ -117,7 +119,9 @@ TEST(PutnPlanner, TargetOnlyFlatWorldWithScatteredTreesReachesTheGoalOnAMovingMa
   TimedTrajectory t;
   t.poses = run.visited;
   t.dt.assign(run.visited.size() - 1, 0.1);
-  EXPECT_GT(min_clearance(whole, t), 0.35);
+  // PUTN's body check keeps the path's body lattice (half-width 0.3495 m) off trunk
+  // samples with no margin; smoothing and the NMPC cut a few centimetres more.
+  EXPECT_GT(min_clearance(whole, t), 0.3);
 }
 
 TEST(PutnPlanner, FollowsAGivenGlobalPathWithoutATree) {
@@ -199,7 +203,7 @@ TEST(PutnPlanner, DeterministicAndConfigErrors) {
 TEST(PutnPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   PutnConfig c;
   const auto keys = settings::keys(settings::of(c), "");
-  EXPECT_EQ(keys.size(), 3u + 13u + 8u + 1u + 18u);  // gpr, nmpc, own, seed, tree
+  EXPECT_EQ(keys.size(), 3u + 13u + 8u + 1u + 31u);  // gpr, nmpc, own, seed, tree
   for (const char* k : {"gpr_length_scale", "nmpc_horizon", "q_yaw", "nmpc_max_iterations", "v_ref_min", "seed",
                         "tree.iterations", "tree.check_resolution_m", "tree.grid_neighbours",
                         "tree.traversability.w_slope_per_deg"})
@@ -226,6 +230,20 @@ TEST(PutnPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "putn.tree.traversability.ratio_max");
   }
+  // tree.preset replaces the tree config, keeping PUTN-like's budget.
+  c.set("tree.steer_m", "0.8");
+  c.set("tree.preset", "capbench");
+  EXPECT_EQ(c.tree.preset_name, "capbench");
+  EXPECT_DOUBLE_EQ(c.tree.steer_m, 1.0);
+  EXPECT_EQ(c.tree.edge_check, PfRrtEdgeCheck::kDisc);
+  EXPECT_EQ(c.tree.iterations, 1500);
+  try {
+    c.set("tree.preset", "nope");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "putn.tree.preset");
+  }
+  EXPECT_EQ(c.tree.preset_name, "capbench");  // unchanged by the bad value
   c.set("seed", "18446744073709551615");
   c.set("nmpc_horizon", "8");
   c.set("tree.steer_m", "0.8");

@@ -46,4 +46,17 @@ struct GlobalPathStats {
 };
 GlobalPathStats measure_path(const TerrainMap& map, const GlobalPath& path, const RobotSpec& robot);
 
+// The attitude the robot would have standing on the path: at each pose, the plane fitted
+// (SVD) to the ground under its wheel contact rectangle (wheelbase x track, a lattice of
+// map heights no coarser than the map, obstacle samples left out), with the heading the
+// pose's yaw; pitch and roll are those of a rigid body resting on that plane. Poses
+// whose rectangle has fewer than 3 ground points are skipped.
+struct PathAttitude {
+  double max_pitch_rad = 0.0;   // [rad] largest |pitch| over the poses
+  double max_roll_rad = 0.0;    // [rad] largest |roll| over the poses
+  std::size_t max_pitch_pose = 0, max_roll_pose = 0;  // indices into path.poses
+  std::size_t fitted_poses = 0;  // poses with a plane fit
+};
+PathAttitude path_attitude(const TerrainMap& map, const GlobalPath& path, const RobotSpec& robot);
+
 }  // namespace capbench

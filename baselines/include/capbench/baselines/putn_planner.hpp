@@ -62,9 +62,11 @@ struct PutnNmpcConfig {
 };
 
 struct PutnConfig {
-  // PF-RRT* with a smaller budget for 10 Hz re-planning than the global source's
-  // (1500 iterations); keys "tree.<key>".
-  static PfRrtConfig tree_defaults();
+  // PF-RRT* of `preset` (PfRrtConfig::preset) with a smaller budget for 10 Hz
+  // re-planning than the global source's (1500 iterations); keys "tree.<key>". Setting
+  // "tree.preset" replaces the whole tree config by tree_defaults(value), so it goes
+  // before the other tree keys.
+  static PfRrtConfig tree_defaults(const std::string& preset = "putn");
   PfRrtConfig tree = tree_defaults();
   GprConfig gpr;        // gpr_length_scale, gpr_sigma_f, gpr_sigma_n
   PutnNmpcConfig nmpc;  // keys nmpc_horizon, nmpc_dt, q_x, ...

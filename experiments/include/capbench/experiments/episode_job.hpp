@@ -32,6 +32,9 @@ struct GlobalPlanOutcome {
   std::shared_ptr<const GlobalPath> path;  // set when result.status is ok
   std::string error;                       // an exception of the source
   double wall_ms = 0.0;
+  // The path's largest pitch and roll for the robot's contact rectangle on `prior`
+  // (path_attitude); set with `path`.
+  std::optional<PathAttitude> attitude;
 };
 
 // Plans with `source` (not "none") on `prior`, the whole world with its trees burnt in
