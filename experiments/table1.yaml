@@ -24,8 +24,10 @@ settings:
   episode.timeout_s: 90
 worlds:
   - {file: ../worlds/hilliness.yaml, tasks: [default]}
+# Hybrid A* as the paper takes it, from Uneven-Planner's front end (preset uneven;
+# capbench's own search is preset capbench); PF-RRT* in PUTN's form (its default).
 global_sources:
-  - {source: hybrid_astar}
+  - {source: hybrid_astar, set: {preset: uneven}}
   - {source: pf_rrt}
   - {source: none}
 # Rows: CAP in the paper's form (cap.preset paper: Eq. 8 without a reserve, f_theta

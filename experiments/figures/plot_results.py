@@ -27,7 +27,8 @@ import numpy as np  # noqa: E402
 LABELS = {"cap": "CAP (capbench)", "teb": "Teb-Planner", "uneven": "Uneven-Planner", "putn": "PUTN"}
 # Table I's CAP rows named other than their planner (experiments/table1.yaml).
 NAMED_LABELS = {"cap_paper": "CAP (paper)", "cap_no_capsize": "CAP without capsizing"}
-GLOBAL_LABELS = {"hybrid_astar": "Hybrid A*", "pf_rrt": "PF-RRT", "none": "Target-Only"}
+GLOBAL_LABELS = {"hybrid_astar": "Hybrid A*", "pf_rrt": "PF-RRT", "none": "Target-Only",
+                 "hybrid_astar_capbench": "Hybrid A* (capbench)", "pf_rrt_capbench": "PF-RRT (capbench)"}
 COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf"]
 
 

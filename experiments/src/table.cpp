@@ -212,6 +212,9 @@ std::string planner_label(const std::string& name, const std::string& factory_na
 }
 
 std::string global_label(const std::string& name, const std::string& source) {
+  // Table I's columns of capbench's own sources (experiments/table1.yaml).
+  if (source == "hybrid_astar" && name == "hybrid_astar_capbench") return "Hybrid A* (capbench)";
+  if (source == "pf_rrt" && name == "pf_rrt_capbench") return "PF-RRT (capbench)";
   if (name != source) return name;
   if (name == "hybrid_astar") return "Hybrid A*";
   if (name == "pf_rrt") return "PF-RRT";

@@ -14,7 +14,7 @@
 name: cap-tip-margin
 description: CAP's stability reserve and rise term tuned off Table I's task
 seed: 4711
-repetitions: 3
+repetitions: 2
 variation:
   start_xy_m: 0.10
   start_yaw_rad: 0.05
@@ -26,8 +26,10 @@ worlds:
   - {file: ../../worlds/hilliness.yaml, tasks: [from_south_east, valley, north_run]}
   - {file: ../../worlds/forest.yaml, tasks: [default, diagonal, south_north]}
   - {file: worlds/steep_hill.yaml, tasks: [shoulder, across]}
+# Hybrid A* as the paper takes it, from Uneven-Planner's front end (preset uneven;
+# capbench's own search is preset capbench); PF-RRT* in PUTN's form (its default).
 global_sources:
-  - {source: hybrid_astar}
+  - {source: hybrid_astar, set: {preset: uneven}}
   - {source: pf_rrt}
   - {source: none}
 planners:

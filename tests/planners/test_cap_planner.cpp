@@ -77,10 +77,9 @@ TEST(CapPlanner, SteepPlaneCapsizingTermMakesTheDifference) {
   const double slope = 37.0 * kPi / 180.0;
   const TerrainMap map = testing::plane_map(slope, kPi / 2, -5, -1, 10, 10);
   const Pose2 start{0, 0, kPi / 2 + 0.6};
-  // tip_margin 0 is the paper's term exactly; the default margin (20 deg) treats the
-  // whole 37 deg plane as untraversable (27.6 deg is its none limit), so the band
-  // points at the least bad (diagonal) headings and a few poses near the fixed start
-  // heading stay outside Eq. 8's set.
+  // tip_margin 0 is the paper's term exactly; with the default margin the band aims at
+  // the narrower intervals of a plane 37 deg + the margin steep, and a few poses near
+  // the fixed start heading may stay outside Eq. 8's set.
   for (const double margin : {0.0, CapConfig{}.tip_margin})
     for (const char* preset : {"contact", "paper"}) {
       const RobotModel m = RobotModel::preset(preset, RobotSpec{});

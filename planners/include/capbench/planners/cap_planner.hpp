@@ -35,9 +35,9 @@ struct CapConfig {
   double none_penalty = 10.0;    // [rad^2] added where no heading is traversable
   // [rad] stability reserve in the traversable-orientation test (see
   // traversable_orientation.hpp); 0 is the paper's static Eq. 8. In [0, 0.5]. The
-  // default (20 deg) was chosen on hilliness's default task, the benchmark's own world
-  // (results/NOTES.md): say so when comparing.
-  double tip_margin = 0.35;
+  // default (8.6 deg) is the choice of the tuning experiment, which leaves Table I's
+  // task out (experiments/tuning/cap-tip-margin.yaml, results/tuning/).
+  double tip_margin = 0.15;
   // [1/rad^2] where no heading is traversable, f_theta gives the band no reason to
   // move: this term (an addition to the paper, scaled by w_capsize like f_theta)
   // penalises the tilt beyond the none-traversable limit, (xi - xi_none)^2, so that
