@@ -168,8 +168,11 @@ TEST(UnevenTerms, AClimbAtRestIsLimitedToAsinOfALonMaxOverG) {
     for (double yaw : {dir, dir + M_PI}) {  // facing up and down the fall line
       const double r = longitudinal(plane, yaw, 0.0, 0.0, 0.5, 0.5);
       EXPECT_NEAR(r, want, 1e-6) << dp << " " << yaw;
-      if (dp < 0) EXPECT_EQ(r, 0.0);
-      else EXPECT_GT(r, 0.025);  // 9.81 sin(30.84 deg) - 5 = 0.029
+      if (dp < 0) {
+        EXPECT_EQ(r, 0.0);
+      } else {
+        EXPECT_GT(r, 0.025);  // 9.81 sin(30.84 deg) - 5 = 0.029
+      }
     }
     EXPECT_EQ(longitudinal(plane, dir + M_PI / 2, 0.0, 0.0, 0.5, 0.5), 0.0);  // along the contour: no pitch
   }

@@ -155,8 +155,12 @@ TEST(TebCoreInit, TheBandStartsAlongTheWay) {
     const double arc = (x - 4.0) + (y - 4.0);
     EXPECT_GT(arc, last_arc);
     last_arc = arc;
-    if (k > 0 && k + 1 < b.size() && x < 6.0 - 1e-9) EXPECT_NEAR(b.poses[k][2], 0.0, 1e-12);
-    if (k > 0 && k + 1 < b.size() && y > 4.0 + 1e-9) EXPECT_NEAR(b.poses[k][2], kPi / 2, 1e-12);
+    if (k > 0 && k + 1 < b.size() && x < 6.0 - 1e-9) {
+      EXPECT_NEAR(b.poses[k][2], 0.0, 1e-12);
+    }
+    if (k > 0 && k + 1 < b.size() && y > 4.0 + 1e-9) {
+      EXPECT_NEAR(b.poses[k][2], kPi / 2, 1e-12);
+    }
   }
   EXPECT_NEAR(b.poses.back()[2], kPi / 2, 1e-12);
   // The whole arc (4 m) at the trapezoid's times: the total time is that of 4 m.
