@@ -14,6 +14,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
+  python3-scipy  # the independent reference of the statistics test (tests/experiments/test_stats.cpp)
 )
 
 missing=()

@@ -184,7 +184,7 @@ void add_run_commands(CLI::App& app) {
     auto a = std::make_shared<TableArgs>();
     CLI::App* c = app.add_subcommand("table", "Print Table I (and the statistics table) of a run folder");
     c->add_option("DIR", a->dir, "Run folder")->required();
-    c->add_option("--format", a->format, "md | latex | csv")->capture_default_str();
+    c->add_option("--format", a->format, "md | latex | csv (one row per cell) | csv-pairs (the paired tests)")->capture_default_str();
     c->add_flag("--paper", a->paper, "Print the paper's Table I numbers beside ours");
     c->add_option("--out", a->out, "Write to this file instead of stdout");
     c->callback([a] { table_command(*a); });

@@ -86,6 +86,7 @@ std::vector<EpisodeRow> load_episode_rows(const std::string& dir) {
     const auto& m = j.contains("metrics") ? j["metrics"] : nlohmann::json();
     r.upsilon = opt_number(m, "upsilon_rad");
     r.time_s = opt_number(m, "time_to_goal_s");
+    r.path_m = opt_number(m, "path_length_m");
     rows.push_back(std::move(r));
   }
   return rows;
@@ -131,6 +132,82 @@ const Cell* ResultTable::cell(const std::string& world, const std::string& task,
   return it == cells.end() ? nullptr : &it->second;
 }
 
+namespace {
+
+// Every two planners of the table under one global source, paired on (world, task,
+// repetition) within each scene and over all scenes (pooled); Holm over the planner
+// pairs of each (scene, global), for each test.
+std::vector<PairTest> paired_tests(const std::vector<EpisodeRow>& rows, const ResultTable& t) {
+  // (world, task, global, planner) -> repetition -> row
+  std::map<std::tuple<std::string, std::string, std::string, std::string>, std::map<int, const EpisodeRow*>> at;
+  for (const EpisodeRow& r : rows) at[{r.world, r.task, r.global, r.planner}][r.repetition] = &r;
+  std::vector<std::pair<std::string, std::string>> scenes = t.scenes;
+  if (t.pooled) scenes.emplace_back(kPooled, kPooled);
+  std::vector<PairTest> out;
+  for (const auto& [world, task] : scenes) {
+    const std::vector<std::pair<std::string, std::string>> members =
+        world == kPooled ? t.scenes : std::vector<std::pair<std::string, std::string>>{{world, task}};
+    for (const auto& g : t.globals) {
+      const std::size_t first = out.size();
+      for (std::size_t i = 0; i < t.planners.size(); ++i)
+        for (std::size_t j = i + 1; j < t.planners.size(); ++j) {
+          PairTest pt;
+          pt.world = world;
+          pt.task = task;
+          pt.global = g;
+          pt.a = t.planners[i];
+          pt.b = t.planners[j];
+          int n = 0, a_only = 0, b_only = 0;
+          std::vector<double> du, dt;
+          for (const auto& [w, k] : members) {
+            const auto ia = at.find({w, k, g, pt.a}), ib = at.find({w, k, g, pt.b});
+            if (ia == at.end() || ib == at.end()) continue;
+            for (const auto& [rep, ra] : ia->second) {
+              const auto rb = ib->second.find(rep);
+              if (rb == ib->second.end()) continue;
+              ++n;
+              a_only += ra->success && !rb->second->success;
+              b_only += !ra->success && rb->second->success;
+              if (ra->success && rb->second->success) {
+                ++pt.both_reached;
+                if (ra->upsilon && rb->second->upsilon) du.push_back(*ra->upsilon - *rb->second->upsilon);
+                if (ra->time_s && rb->second->time_s) dt.push_back(*ra->time_s - *rb->second->time_s);
+              }
+            }
+          }
+          if (n == 0) continue;
+          pt.success = stats::mcnemar_exact(a_only, b_only, n);
+          pt.pairs_needed = stats::mcnemar_pairs_needed(a_only, b_only, n);
+          pt.upsilon = stats::wilcoxon_signed_rank(du);
+          pt.time = stats::wilcoxon_signed_rank(dt);
+          out.push_back(std::move(pt));
+        }
+      // Holm within this (scene, global) family, over the tests that were run (a
+      // signed-rank test without any pair both reached is not one).
+      const auto adjust = [&](auto p_of, auto holm_of, auto ran) {
+        std::vector<double> p;
+        std::vector<std::size_t> idx;
+        for (std::size_t k = first; k < out.size(); ++k)
+          if (ran(out[k])) {
+            p.push_back(p_of(out[k]));
+            idx.push_back(k);
+          }
+        const std::vector<double> h = stats::holm(p);
+        for (std::size_t m = 0; m < idx.size(); ++m) holm_of(out[idx[m]]) = h[m];
+      };
+      adjust([](const PairTest& x) { return x.success.p; }, [](PairTest& x) -> double& { return x.success_p_holm; },
+             [](const PairTest&) { return true; });
+      adjust([](const PairTest& x) { return x.upsilon.p; }, [](PairTest& x) -> double& { return x.upsilon_p_holm; },
+             [](const PairTest& x) { return x.upsilon.n > 0; });
+      adjust([](const PairTest& x) { return x.time.p; }, [](PairTest& x) -> double& { return x.time_p_holm; },
+             [](const PairTest& x) { return x.time.n > 0; });
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& dir) {
   ResultTable t;
   // Column and row order from the experiment, so that tables read like the paper's.
@@ -149,10 +226,33 @@ ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& 
       throw InputError((fs::path(dir) / "run.json").string(), "", std::string("not a capbench run record: ") + ex.what());
     }
   }
-  std::map<std::tuple<std::string, std::string, std::string, std::string>, std::pair<std::vector<double>, std::vector<double>>>
-      samples;
+  using Key = std::tuple<std::string, std::string, std::string, std::string>;
+  struct Samples {
+    std::vector<double> upsilon, time, path, upsilon_all;
+  };
+  std::map<Key, Samples> samples;
   std::set<std::pair<std::string, std::string>> extra_scenes;
   std::set<std::string> extra_globals, extra_planners;
+  const auto add = [&](const EpisodeRow& r, const std::string& world, const std::string& task) {
+    const Key key = std::make_tuple(world, task, r.global, r.planner);
+    Cell& c = t.cells[key];
+    c.world = world;
+    c.task = task;
+    c.global = r.global;
+    c.global_source = r.global_source;
+    c.planner = r.planner;
+    c.local_planner = r.local_planner;
+    ++c.episodes;
+    ++c.statuses[r.status];
+    Samples& sm = samples[key];
+    if (r.upsilon) sm.upsilon_all.push_back(*r.upsilon);
+    if (r.success) {
+      ++c.successes;
+      if (r.upsilon) sm.upsilon.push_back(*r.upsilon);
+      if (r.time_s) sm.time.push_back(*r.time_s);
+      if (r.path_m) sm.path.push_back(*r.path_m);
+    }
+  };
   for (const EpisodeRow& r : rows) {
     if (std::find(t.scenes.begin(), t.scenes.end(), std::make_pair(r.world, r.task)) == t.scenes.end())
       extra_scenes.insert({r.world, r.task});
@@ -160,32 +260,31 @@ ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& 
     if (std::find(t.planners.begin(), t.planners.end(), r.planner) == t.planners.end()) extra_planners.insert(r.planner);
     t.global_source[r.global] = r.global_source;
     t.local_planner[r.planner] = r.local_planner;
-    const auto key = std::make_tuple(r.world, r.task, r.global, r.planner);
-    Cell& c = t.cells[key];
-    c.world = r.world;
-    c.task = r.task;
-    c.global = r.global;
-    c.global_source = r.global_source;
-    c.planner = r.planner;
-    c.local_planner = r.local_planner;
-    ++c.episodes;
-    ++c.statuses[r.status];
-    if (r.success) {
-      ++c.successes;
-      if (r.upsilon) samples[key].first.push_back(*r.upsilon);
-      if (r.time_s) samples[key].second.push_back(*r.time_s);
-    }
+    add(r, r.world, r.task);
   }
   for (const auto& s : extra_scenes) t.scenes.push_back(s);
   for (const auto& g : extra_globals) t.globals.push_back(g);
   for (const auto& p : extra_planners) t.planners.push_back(p);
+  // The pooled cells, over every (world, task) with episodes.
+  std::set<std::pair<std::string, std::string>> seen;
+  for (const EpisodeRow& r : rows) seen.insert({r.world, r.task});
+  t.pooled = seen.size() > 1;
+  if (t.pooled)
+    for (const EpisodeRow& r : rows) add(r, kPooled, kPooled);
   for (auto& [key, c] : t.cells) {
     const std::string label = std::get<0>(key) + "/" + std::get<1>(key) + "/" + std::get<2>(key) + "/" + std::get<3>(key);
     // Rows arrive sorted by id, so each cell's samples are in repetition order.
-    const auto& sm = samples[key];
-    c.upsilon = sample_stats(sm.first, Rng::mix(0x7461626c65ull, fnv1a64(label + "/upsilon")));
-    c.time = sample_stats(sm.second, Rng::mix(0x7461626c65ull, fnv1a64(label + "/time")));
+    const Samples& sm = samples[key];
+    const auto boot = [&](const std::vector<double>& x, const char* what) {
+      return sample_stats(x, Rng::mix(0x7461626c65ull, fnv1a64(label + "/" + what)));
+    };
+    c.upsilon = boot(sm.upsilon, "upsilon");
+    c.time = boot(sm.time, "time");
+    c.path = boot(sm.path, "path");
+    c.upsilon_all = boot(sm.upsilon_all, "upsilon_all");
+    c.success_ci = stats::wilson(c.successes, c.episodes);
   }
+  t.pairs = paired_tests(rows, t);
   return t;
 }
 
@@ -195,7 +294,8 @@ TableFormat parse_table_format(const std::string& s) {
   if (s == "md" || s == "markdown") return TableFormat::kMarkdown;
   if (s == "latex" || s == "tex") return TableFormat::kLatex;
   if (s == "csv") return TableFormat::kCsv;
-  throw InputError("<cli>", "--format", "'" + s + "': expected md, latex or csv");
+  if (s == "csv-pairs") return TableFormat::kCsvPairs;
+  throw InputError("<cli>", "--format", "'" + s + "': expected md, latex, csv or csv-pairs");
 }
 
 std::string planner_label(const std::string& name, const std::string& factory_name) {
@@ -383,16 +483,25 @@ std::string stats_text(const SampleStats& s, int digits) {
   return fmt(s.mean, digits) + " +- " + fmt(s.std, digits) + " [" + fmt(s.ci_lo, digits) + ", " + fmt(s.ci_hi, digits) + "]";
 }
 
+std::string scene_title(const std::string& w, const std::string& task, std::size_t scenes) {
+  return w == kPooled ? "pooled over " + std::to_string(scenes) + " (world, task)" : w + " / " + task;
+}
+
 void stats_table(Writer& wr, const ResultTable& t, const std::string& w, const std::string& task) {
   const bool md = wr.f == TableFormat::kMarkdown, tex = wr.f == TableFormat::kLatex;
-  if (md) wr.out << "### Statistics: " << w << " / " << task
-                 << " (over successful repetitions: mean +- std [95 % bootstrap interval of the mean])\n\n";
-  if (tex) wr.out << "% Statistics: " << w << " / " << task << "\n\\begin{tabular}{llcll}\n\\hline\n";
+  const std::string title = scene_title(w, task, t.scenes.size());
+  if (md) wr.out << "### Statistics: " << title
+                 << " (success [Wilson 95 % interval]; Upsilon, T and path over successful repetitions, Upsilon (all)"
+                    " over every episode up to its end: mean +- std [95 % bootstrap interval of the mean])\n\n";
+  if (tex) wr.out << "% Statistics: " << title << "\n\\begin{tabular}{llcllllll}\n\\hline\n";
   wr.begin_row();
-  for (const char* h : {"Method", "Global", "Success", "Upsilon [rad]", "T [s]", "Statuses"}) wr.cellv(h);
+  for (const char* h : {"Method", "Global", "Success", "Upsilon [rad]", "Upsilon (all) [rad]", "T [s]", "Path [m]",
+                        "Statuses"})
+    wr.cellv(h);
   wr.end_row();
-  if (md) wr.out << "|---|---|---|---|---|---|\n";
+  if (md) wr.out << "|---|---|---|---|---|---|---|---|\n";
   if (tex) wr.out << "\\hline\n";
+  const std::string pct = tex ? "\\%" : "%";
   for (const auto& p : t.planners)
     for (const auto& g : t.globals) {
       const Cell* c = t.cell(w, task, g, p);
@@ -404,19 +513,76 @@ void stats_table(Writer& wr, const ResultTable& t, const std::string& w, const s
       wr.cellv(tex ? latex_escape(planner_label(p, lp)) : planner_label(p, lp));
       wr.cellv(global_label(g, c->global_source));
       wr.cellv(std::to_string(c->successes) + "/" + std::to_string(c->episodes) + " (" +
-               fmt(100.0 * c->success_rate(), 0) + (tex ? "\\%" : "%") + ")");
-      std::string u = stats_text(c->upsilon, 3), tm = stats_text(c->time, 2);
+               fmt(100.0 * c->success_rate(), 0) + pct + ") [" + fmt(100.0 * c->success_ci.lo, 0) + ", " +
+               fmt(100.0 * c->success_ci.hi, 0) + "]");
+      std::string u = stats_text(c->upsilon, 3), ua = stats_text(c->upsilon_all, 3), tm = stats_text(c->time, 2),
+                  pa = stats_text(c->path, 2);
       if (tex) {
-        for (std::string* s : {&u, &tm}) {
+        for (std::string* s : {&u, &ua, &tm, &pa}) {
           const auto pos = s->find("+-");
           if (pos != std::string::npos) s->replace(pos, 2, "$\\pm$");
         }
       }
-      wr.cellv(u);
-      wr.cellv(tm);
+      for (const std::string* s : {&u, &ua, &tm, &pa}) wr.cellv(*s);
       wr.cellv(tex ? latex_escape(st) : st);
       wr.end_row();
     }
+  if (tex) wr.out << "\\hline\n\\end{tabular}\n";
+  wr.out << "\n";
+}
+
+std::string p_text(double p) {
+  if (p >= 0.001) return fmt(p, 3);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1e", p);
+  return buf;
+}
+
+// A signed-rank test as "median [r] p (Holm p)", "-" without pairs.
+std::string rank_text(const stats::SignedRank& s, double holm, int digits) {
+  if (s.n == 0 && s.zeros == 0) return "-";
+  return fmt(s.median_diff, digits) + " (r " + fmt(s.rank_biserial, 2) + ") p " + p_text(s.p) + " / " + p_text(holm);
+}
+
+void pairs_table(Writer& wr, const ResultTable& t, const std::string& w, const std::string& task) {
+  const bool md = wr.f == TableFormat::kMarkdown, tex = wr.f == TableFormat::kLatex;
+  std::vector<const PairTest*> mine;
+  for (const PairTest& p : t.pairs)
+    if (p.world == w && p.task == task) mine.push_back(&p);
+  if (mine.empty()) return;
+  const std::string title = scene_title(w, task, t.scenes.size());
+  if (md) wr.out << "### Paired tests: " << title
+                 << " (A vs B on the same repetitions. Success: A only / B only, the paired difference A - B, exact"
+                    " McNemar p / Holm-adjusted p, and the pairs an 80 % powered test of that difference would need."
+                    " Upsilon and T over the pairs both reached: median of A - B, rank-biserial r, Wilcoxon"
+                    " signed-rank p / Holm-adjusted p. Holm runs over the planner pairs of each global source.)\n\n";
+  if (tex) wr.out << "% Paired tests: " << title << "\n\\begin{tabular}{lllcccccll}\n\\hline\n";
+  wr.begin_row();
+  for (const char* h : {"A", "B", "Global", "Pairs", "A only / B only", "Success A - B", "p / Holm", "Pairs needed",
+                        "Both reached", "Upsilon A - B [rad]", "T A - B [s]"})
+    wr.cellv(h);
+  wr.end_row();
+  if (md) wr.out << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  if (tex) wr.out << "\\hline\n";
+  const auto label = [&](const std::string& p) {
+    const std::string s = planner_label(p, t.local_planner.count(p) ? t.local_planner.at(p) : p);
+    return tex ? latex_escape(s) : s;
+  };
+  for (const PairTest* p : mine) {
+    wr.begin_row();
+    wr.cellv(label(p->a));
+    wr.cellv(label(p->b));
+    wr.cellv(global_label(p->global, t.global_source.count(p->global) ? t.global_source.at(p->global) : p->global));
+    wr.cellv(std::to_string(p->success.pairs));
+    wr.cellv(std::to_string(p->success.a_only) + " / " + std::to_string(p->success.b_only));
+    wr.cellv(fmt(p->success.diff, 2));
+    wr.cellv(p_text(p->success.p) + " / " + p_text(p->success_p_holm));
+    wr.cellv(p->pairs_needed ? std::to_string(*p->pairs_needed) : "-");
+    wr.cellv(std::to_string(p->both_reached));
+    wr.cellv(rank_text(p->upsilon, p->upsilon_p_holm, 3));
+    wr.cellv(rank_text(p->time, p->time_p_holm, 2));
+    wr.end_row();
+  }
   if (tex) wr.out << "\\hline\n\\end{tabular}\n";
   wr.out << "\n";
 }
@@ -425,14 +591,17 @@ void csv_cells(Writer& wr, const ResultTable& t, bool paper) {
   wr.begin_row();
   for (const char* h : {"world", "task", "global", "global_source", "planner", "local_planner", "episodes", "successes",
                         "success_rate", "upsilon_mean_rad", "upsilon_std_rad", "upsilon_ci_lo_rad", "upsilon_ci_hi_rad",
-                        "time_mean_s", "time_std_s", "time_ci_lo_s", "time_ci_hi_s"})
+                        "time_mean_s", "time_std_s", "time_ci_lo_s", "time_ci_hi_s", "success_ci_lo", "success_ci_hi",
+                        "upsilon_all_mean_rad", "upsilon_all_std_rad", "path_mean_m", "path_std_m"})
     wr.cellv(h);
   if (paper) {
     wr.cellv("paper_upsilon_rad");
     wr.cellv("paper_time_s");
   }
   wr.end_row();
-  for (const auto& [w, task] : t.scenes)
+  std::vector<std::pair<std::string, std::string>> scenes = t.scenes;
+  if (t.pooled) scenes.emplace_back(kPooled, kPooled);
+  for (const auto& [w, task] : scenes)
     for (const auto& p : t.planners)
       for (const auto& g : t.globals) {
         const Cell* c = t.cell(w, task, g, p);
@@ -453,6 +622,12 @@ void csv_cells(Writer& wr, const ResultTable& t, bool paper) {
             wr.cellv(fmt(s->ci_lo, d));
             wr.cellv(fmt(s->ci_hi, d));
           }
+        }
+        wr.cellv(fmt(c->success_ci.lo, 4));
+        wr.cellv(fmt(c->success_ci.hi, 4));
+        for (const SampleStats* s : {&c->upsilon_all, &c->path}) {
+          wr.cellv(s->n ? fmt(s->mean, 4) : "");
+          wr.cellv(s->n ? fmt(s->std, 4) : "");
         }
         if (paper) {
           const auto pv = p == c->local_planner || p == "cap_paper" ? paper_value(c->local_planner, c->global_source)
@@ -478,9 +653,54 @@ std::string format_table(const ResultTable& t, TableFormat f, bool paper) {
     csv_cells(wr, t, paper);
     return wr.out.str();
   }
+  if (f == TableFormat::kCsvPairs) return format_pairs_csv(t);
   for (const auto& [w, task] : t.scenes) {
     table1_text(wr, t, w, task, paper);
     stats_table(wr, t, w, task);
+    pairs_table(wr, t, w, task);
+  }
+  if (t.pooled) {
+    stats_table(wr, t, kPooled, kPooled);
+    pairs_table(wr, t, kPooled, kPooled);
+  }
+  return wr.out.str();
+}
+
+std::string format_pairs_csv(const ResultTable& t) {
+  Writer wr{TableFormat::kCsv, {}, true};
+  wr.begin_row();
+  for (const char* h : {"world", "task", "global", "a", "b", "pairs", "a_only", "b_only", "success_diff", "success_p",
+                        "success_p_holm", "pairs_needed", "both_reached", "upsilon_n", "upsilon_median_diff_rad",
+                        "upsilon_rank_biserial", "upsilon_p", "upsilon_p_holm", "upsilon_exact", "time_n",
+                        "time_median_diff_s", "time_rank_biserial", "time_p", "time_p_holm", "time_exact"})
+    wr.cellv(h);
+  wr.end_row();
+  const auto g17 = [](double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return std::string(buf);
+  };
+  for (const PairTest& p : t.pairs) {
+    wr.begin_row();
+    for (const std::string* s : {&p.world, &p.task, &p.global, &p.a, &p.b}) wr.cellv(*s);
+    wr.cellv(std::to_string(p.success.pairs));
+    wr.cellv(std::to_string(p.success.a_only));
+    wr.cellv(std::to_string(p.success.b_only));
+    wr.cellv(g17(p.success.diff));
+    wr.cellv(g17(p.success.p));
+    wr.cellv(g17(p.success_p_holm));
+    wr.cellv(p.pairs_needed ? std::to_string(*p.pairs_needed) : "");
+    wr.cellv(std::to_string(p.both_reached));
+    for (const auto& [r, h] : {std::make_pair(&p.upsilon, p.upsilon_p_holm), std::make_pair(&p.time, p.time_p_holm)}) {
+      wr.cellv(std::to_string(r->n));
+      const bool any = r->n > 0 || r->zeros > 0;
+      wr.cellv(any ? g17(r->median_diff) : "");
+      wr.cellv(r->n ? g17(r->rank_biserial) : "");
+      wr.cellv(any ? g17(r->p) : "");
+      wr.cellv(r->n ? g17(h) : "");
+      wr.cellv(r->n ? (r->exact ? "1" : "0") : "");
+    }
+    wr.end_row();
   }
   return wr.out.str();
 }

@@ -40,6 +40,93 @@ std::vector<EpisodeRow> synthetic() {
   return rows;
 }
 
+TEST(Table, PairedTestsOnTheSameRepetitions) {
+  const ResultTable t = build_table(synthetic());
+  EXPECT_FALSE(t.pooled);  // one scene
+  // 3 planners -> 3 pairs per global source, 2 sources; without run.json the planners
+  // are in name order (cap, putn, teb), and so is each pair.
+  ASSERT_EQ(t.pairs.size(), 6u);
+  const auto find = [&](const std::string& g, const std::string& a, const std::string& b) -> const PairTest& {
+    for (const PairTest& p : t.pairs)
+      if (p.global == g && ((p.a == a && p.b == b) || (p.a == b && p.b == a))) return p;
+    throw std::runtime_error("no pair " + g + "/" + a + "/" + b);
+  };
+  // Target only, cap vs teb: cap reached 4 of 5, teb none: b = 4, c = 0, p = 2/16.
+  const PairTest& ct = find("none", "cap", "teb");
+  EXPECT_EQ(ct.success.pairs, 5);
+  EXPECT_EQ(ct.success.a_only, 4);
+  EXPECT_EQ(ct.success.b_only, 0);
+  EXPECT_NEAR(ct.success.p, 0.125, 1e-15);
+  EXPECT_NEAR(ct.success.diff, 0.8, 1e-15);
+  EXPECT_EQ(ct.both_reached, 0);
+  EXPECT_EQ(ct.upsilon.n, 0);
+  // teb vs putn never differ: p = 1; the family (cap-teb 0.125, cap-putn 0.125, teb-putn 1)
+  // under Holm: 3 x 0.125, max(0.375, 2 x 0.125), 1.
+  EXPECT_EQ(find("none", "teb", "putn").success.p, 1.0);
+  EXPECT_NEAR(ct.success_p_holm, 0.375, 1e-15);
+  EXPECT_NEAR(find("none", "cap", "putn").success_p_holm, 0.375, 1e-15);
+  EXPECT_EQ(find("none", "teb", "putn").success_p_holm, 1.0);
+  // Hybrid A*, cap vs teb: both reached all 5; every Upsilon difference is about -0.25
+  // (all negative: W+ = 0, r = -1); the test sees the paired differences in repetition
+  // order, A - B, as computed here.
+  const PairTest& h = find("hybrid_astar", "cap", "teb");
+  EXPECT_EQ(h.both_reached, 5);
+  EXPECT_EQ(h.upsilon.n, 5);
+  EXPECT_EQ(h.upsilon.w_plus, 0.0);
+  EXPECT_EQ(h.upsilon.rank_biserial, -1.0);
+  EXPECT_NEAR(h.upsilon.median_diff, -0.25, 1e-12);
+  std::vector<double> du;
+  for (int k = 0; k < 5; ++k) du.push_back((0.70 + 0.01 * k) - (0.95 + 0.01 * k));
+  EXPECT_EQ(h.upsilon.p, stats::wilcoxon_signed_rank(du).p);
+  EXPECT_NEAR(h.time.median_diff, 1.5, 1e-12);
+  // cap vs putn under Hybrid A*: putn failed repetition 2: b = 1, c = 0; 4 both reached.
+  const PairTest& cp = find("hybrid_astar", "cap", "putn");
+  EXPECT_EQ(cp.success.a_only, 1);
+  EXPECT_EQ(cp.both_reached, 4);
+  EXPECT_EQ(cp.upsilon.n, 4);
+  const std::string csv = format_pairs_csv(t);
+  EXPECT_NE(csv.find("hilliness,default,none,cap,teb,5,4,0,0.8,0.125,0.375,"), std::string::npos) << csv;
+}
+
+TEST(Table, PooledCellsAndPairsOverScenes) {
+  std::vector<EpisodeRow> rows = synthetic();
+  // A second task with the same design, where teb reaches the goal with the target only.
+  for (EpisodeRow r : synthetic()) {
+    r.task = "other";
+    r.id = r.world + "__" + r.task + "__" + r.global + "__" + r.planner + "__r0" + std::to_string(r.repetition);
+    if (r.planner == "teb" && r.global == "none") {
+      r.success = true;
+      r.status = "reached";
+      r.time_s = 20.0;
+    }
+    rows.push_back(r);
+  }
+  const ResultTable t = build_table(rows);
+  ASSERT_TRUE(t.pooled);
+  const Cell* c = t.cell(kPooled, kPooled, "none", "teb");
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->episodes, 10);
+  EXPECT_EQ(c->successes, 5);
+  EXPECT_EQ(c->upsilon_all.n, 10);
+  EXPECT_NEAR(c->upsilon_all.mean, 1.4, 1e-12);
+  const stats::Interval w = stats::wilson(5, 10);
+  EXPECT_EQ(c->success_ci.lo, w.lo);
+  // Pooled cap vs teb, target only: cap 8 of 10, teb 5 of 10, each task on its own
+  // repetitions: b = 4 (task default) + 0 (task other: cap fails r4, teb reaches it) ...
+  for (const PairTest& p : t.pairs) {
+    if (p.world != kPooled || p.global != "none" || p.a != "cap" || p.b != "teb") continue;
+    EXPECT_EQ(p.success.pairs, 10);
+    EXPECT_EQ(p.success.a_only, 4);
+    EXPECT_EQ(p.success.b_only, 1);  // task other, repetition 4
+    EXPECT_EQ(p.both_reached, 4);
+  }
+  const std::string md = format_table(t, TableFormat::kMarkdown, false);
+  EXPECT_NE(md.find("### Statistics: pooled over 2 (world, task)"), std::string::npos);
+  EXPECT_NE(md.find("### Paired tests: pooled over 2 (world, task)"), std::string::npos);
+  const std::string csv = format_table(t, TableFormat::kCsv, false);
+  EXPECT_NE(csv.find("(all),(all),none,none,teb,teb,10,5,0.500,"), std::string::npos) << csv;
+}
+
 TEST(Table, SampleStatsMeanStdAndBootstrapInterval) {
   const std::vector<double> x = {1.0, 2.0, 3.0, 4.0, 5.0};
   const SampleStats s = sample_stats(x, 7);
@@ -105,6 +192,7 @@ TEST(Table, LatexAndCsv) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "world,task,global,global_source,planner,local_planner,episodes,successes,success_rate,upsilon_mean_rad,"
             "upsilon_std_rad,upsilon_ci_lo_rad,upsilon_ci_hi_rad,time_mean_s,time_std_s,time_ci_lo_s,time_ci_hi_s,"
+            "success_ci_lo,success_ci_hi,upsilon_all_mean_rad,upsilon_all_std_rad,path_mean_m,path_std_m,"
             "paper_upsilon_rad,paper_time_s");
   EXPECT_NE(csv.find("hilliness,default,hybrid_astar,hybrid_astar,cap,cap,5,5,1.000,0.7200,"), std::string::npos) << csv;
   EXPECT_NE(csv.find(",0.746,17.36\n"), std::string::npos);

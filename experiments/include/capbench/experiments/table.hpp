@@ -1,7 +1,10 @@
 #pragma once
 // Table I from a run folder: the episodes' summary.json files grouped into cells
 // (world, task, global source, planner); Upsilon and T as means over the successful
-// repetitions, success rates, and percentile-bootstrap intervals of the means.
+// repetitions, success rates with Wilson intervals, Upsilon over every episode, path
+// length, percentile-bootstrap intervals of the means; the cells pooled over every
+// (world, task) of the run; and paired tests between every two planners on the same
+// (world, task, global source, repetition) (stats.hpp).
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -10,14 +13,17 @@
 #include <tuple>
 #include <vector>
 
+#include "capbench/experiments/stats.hpp"
+
 namespace capbench {
 
 struct EpisodeRow {
   std::string id, world, task, global, global_source, planner, local_planner, status;
   int repetition = 0;
   bool success = false;
-  std::optional<double> upsilon;  // [rad]
+  std::optional<double> upsilon;  // [rad] over the episode up to its end, whatever its status
   std::optional<double> time_s;   // [s] time to goal (successful episodes)
+  std::optional<double> path_m;   // [m] driven path length
 };
 
 // The summary.json of every finished episode under DIR/episodes, sorted by episode id;
@@ -43,9 +49,28 @@ SampleStats sample_stats(const std::vector<double>& x, std::uint64_t seed, int r
 struct Cell {
   std::string world, task, global, global_source, planner, local_planner;
   int episodes = 0, successes = 0;
-  SampleStats upsilon, time;  // over successful episodes only
+  SampleStats upsilon, time, path;  // over successful episodes only
+  SampleStats upsilon_all;          // over every episode, each up to its end
+  stats::Interval success_ci;       // Wilson 95 %
   std::map<std::string, int> statuses;  // status -> count
   double success_rate() const { return episodes ? static_cast<double>(successes) / episodes : 0.0; }
+};
+
+// The name of the pooled scene: a cell or pair with world and task kPooled holds every
+// (world, task) of the run.
+inline const std::string kPooled = "(all)";
+
+// Planner A against planner B under one global source, over the repetitions both ran
+// on each (world, task); `world` and `task` are kPooled for the pooled comparison. The
+// Holm adjustment runs over the planner pairs of one (world, task, global), per test.
+struct PairTest {
+  std::string world, task, global, a, b;
+  stats::McNemar success;
+  double success_p_holm = 1.0;
+  std::optional<int> pairs_needed;  // for 80 % power at 5 % (stats::mcnemar_pairs_needed)
+  int both_reached = 0;
+  stats::SignedRank upsilon, time;  // A - B over the pairs both reached
+  double upsilon_p_holm = 1.0, time_p_holm = 1.0;
 };
 
 struct ResultTable {
@@ -55,6 +80,10 @@ struct ResultTable {
   std::vector<std::string> planners;  // rows, in experiment order
   std::map<std::string, std::string> global_source, local_planner;  // name -> factory name
   std::map<std::tuple<std::string, std::string, std::string, std::string>, Cell> cells;  // (world, task, global, planner)
+  // Present when the run has more than one (world, task): cells with world = task =
+  // kPooled over all of them.
+  bool pooled = false;
+  std::vector<PairTest> pairs;  // per scene (and pooled), in table order
 
   const Cell* cell(const std::string& world, const std::string& task, const std::string& global,
                    const std::string& planner) const;
@@ -65,13 +94,19 @@ struct ResultTable {
 ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& dir = "");
 ResultTable load_table(const std::string& dir);
 
-enum class TableFormat { kMarkdown, kLatex, kCsv };
-TableFormat parse_table_format(const std::string& s);  // md | latex | csv; InputError otherwise
+enum class TableFormat { kMarkdown, kLatex, kCsv, kCsvPairs };
+// md | latex | csv | csv-pairs; InputError otherwise.
+TableFormat parse_table_format(const std::string& s);
 
-// Table I (Upsilon and T, best in bold, "Fail" where no repetition succeeded) and the
-// statistics table (success rate, mean +- std, bootstrap interval). With `paper`, the
-// published numbers of the paper's Table I are printed beside ours.
+// Table I (Upsilon and T, best in bold, "Fail" where no repetition succeeded), the
+// statistics table (success with its Wilson interval, means +- std with bootstrap
+// intervals, Upsilon over all episodes, path length) and the paired tests, per scene
+// and pooled. With `paper`, the published numbers of the paper's Table I are printed
+// beside ours. CSV: one row per cell (pooled cells included); csv-pairs: the paired
+// tests (format_pairs_csv).
 std::string format_table(const ResultTable& t, TableFormat f, bool paper);
+// The paired tests as CSV, one row per (scene, global, planner pair).
+std::string format_pairs_csv(const ResultTable& t);
 
 // Display names of Table I (a planner entry named other than its planner keeps its
 // name, except Table I's CAP rows cap_paper and cap_no_capsize). The paper's numbers
