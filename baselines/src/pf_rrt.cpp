@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/OptimizationObjective.h>
@@ -10,6 +11,7 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSampler.h>
+#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/datastructures/NearestNeighbors.h>
 #include <ompl/util/Exception.h>
@@ -30,10 +32,22 @@ namespace og = ompl::geometric;
 
 namespace {
 
-// Uniform samples in the map's rectangle from our own generator (see pf_rrt.hpp).
+// PUTN's informed set (pf_rrt.hpp), shared by plan() and its sampler: inactive until
+// plan() sees a first solution.
+struct InformedSpheroid {
+  bool active = false;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();  // start and goal body centres
+  double transverse_m = 0.0;
+  unsigned drawn = 0;
+};
+
+// Uniform samples in the map's rectangle from our own generator (see pf_rrt.hpp), or in
+// the informed spheroid once it is active (projected onto the plane; a point off the map
+// is then rejected by the validity checker, as PUTN's fitPlane rejects it).
 class SeededPlaneSampler final : public ob::StateSampler {
  public:
-  SeededPlaneSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), gen_(seed) {
+  SeededPlaneSampler(const ob::StateSpace* space, std::uint64_t seed, std::shared_ptr<InformedSpheroid> informed)
+      : ob::StateSampler(space), gen_(seed), informed_(std::move(informed)) {
     const auto& b = space->as<ob::RealVectorStateSpace>()->getBounds();
     lo_[0] = b.low[0];
     lo_[1] = b.low[1];
@@ -42,6 +56,14 @@ class SeededPlaneSampler final : public ob::StateSampler {
   }
   void sampleUniform(ob::State* state) override {
     auto* s = state->as<ob::RealVectorStateSpace::StateType>();
+    if (informed_ && informed_->active) {
+      const double u1 = gen_.uniform(), u2 = gen_.uniform(), u3 = gen_.uniform();
+      const Eigen::Vector3d p = pf_rrt_spheroid_point(informed_->a, informed_->b, informed_->transverse_m, u1, u2, u3);
+      s->values[0] = p.x();
+      s->values[1] = p.y();
+      ++informed_->drawn;
+      return;
+    }
     s->values[0] = gen_.uniform(lo_[0], hi_[0]);
     s->values[1] = gen_.uniform(lo_[1], hi_[1]);
   }
@@ -59,6 +81,7 @@ class SeededPlaneSampler final : public ob::StateSampler {
 
  private:
   Rng gen_;
+  std::shared_ptr<InformedSpheroid> informed_;
   double lo_[2], hi_[2];
 };
 
@@ -95,7 +118,10 @@ class RangeGridNN final : public ompl::NearestNeighbors<T> {
     const double* p = xy(data);
     cells_[cell_of(p[0], p[1])].push_back(data);
     ++size_;
+    if (on_add) on_add(data);
   }
+  // Called with every element added (RRT* adds a motion once its parent and cost are set).
+  std::function<void(const T&)> on_add;
   bool remove(const T& data) override {
     const double* p = xy(data);
     auto& c = cells_[cell_of(p[0], p[1])];
@@ -181,13 +207,72 @@ class RangeGridNN final : public ompl::NearestNeighbors<T> {
 };
 
 // RRT* whose goal-bias coin is seeded by us (rng_ is a protected member), optionally
-// with the range-limited grid neighbours above (nn_ is protected too).
+// with the range-limited grid neighbours above (nn_ is protected too), and with what
+// plan() needs to read of its tree: the best path to OMPL's goal region (bestGoalMotion_),
+// or PUTN's goal candidates (goal_connection = putn).
 class SeededRRTstar final : public og::RRTstar {
  public:
   SeededRRTstar(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::RRTstar(si) { rng_.setLocalSeed(seed); }
   void use_grid_neighbours(double x0, double y0, double x1, double y1, double cell_m, double k_range_m,
                            double fixed_radius_m) {
-    nn_ = std::make_shared<RangeGridNN<Motion*>>(x0, y0, x1, y1, cell_m, k_range_m, fixed_radius_m);
+    grid_ = std::make_shared<RangeGridNN<Motion*>>(x0, y0, x1, y1, cell_m, k_range_m, fixed_radius_m);
+    nn_ = grid_;
+  }
+  // PUTN's closeCheck: every motion that enters the tree with a parent (PUTN never checks
+  // its root) is offered to `candidate`, which says whether it is a goal candidate and
+  // the cost of its edge to the goal. Needs the grid neighbours.
+  void record_goal_candidates(std::function<bool(const ob::State*, double&)> candidate) {
+    grid_->on_add = [this, candidate = std::move(candidate)](Motion* const& m) {
+      double edge = 0.0;
+      if (m->parent && candidate(m->state, edge)) candidates_.push_back({m, edge});
+    };
+  }
+  // PUTN's generatePath: the candidate of the least tree cost plus goal-edge cost (the
+  // first such in the order they came), its current cost (infinite: none) and the goal
+  // edge's cost.
+  double best_candidate(const Motion** best, double* edge) const {
+    double c = std::numeric_limits<double>::infinity();
+    for (const auto& k : candidates_) {
+      const double t = k.motion->cost.value() + k.edge;
+      if (t < c) {
+        c = t;
+        if (best) *best = k.motion;
+        if (edge) *edge = k.edge;
+      }
+    }
+    return c;
+  }
+  double best_candidate_cost() const { return best_candidate(nullptr, nullptr); }
+  // The states from the root to the best candidate (goal_connection = putn) or to OMPL's
+  // best goal motion (tolerance); empty without a solution.
+  std::vector<const ob::State*> best_states(bool putn, double* goal_edge_cost = nullptr) const {
+    const Motion* m = nullptr;
+    if (putn) best_candidate(&m, goal_edge_cost);
+    else m = bestGoalMotion_;
+    std::vector<const ob::State*> out;
+    for (; m; m = m->parent) out.push_back(m->state);
+    std::reverse(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  struct Candidate {
+    const Motion* motion;
+    double edge;
+  };
+  std::shared_ptr<RangeGridNN<Motion*>> grid_;
+  std::vector<Candidate> candidates_;
+};
+
+// goal_connection = putn: OMPL's goal is never reached (the tree's way to the goal is
+// read from the candidates), but it is still the goal-bias sample.
+class UnreachedGoal final : public ob::GoalState {
+ public:
+  explicit UnreachedGoal(const ob::SpaceInformationPtr& si) : ob::GoalState(si) {}
+  bool isSatisfied(const ob::State* st) const override { return isSatisfied(st, nullptr); }
+  bool isSatisfied(const ob::State* st, double* distance) const override {
+    if (distance) *distance = distanceGoal(st);
+    return false;
   }
 };
 
@@ -244,7 +329,7 @@ struct PlaneSpace {
 };
 
 PlaneSpace make_space(const TerrainMap& map, const PfRrtConfig& cfg, const PfRrtTerrain& terrain, double need,
-                      std::uint64_t sampler_seed) {
+                      std::uint64_t sampler_seed, std::shared_ptr<InformedSpheroid> informed = nullptr) {
   const auto& geo = map.geometry();
   PlaneSpace out;
   out.space = std::make_shared<ob::RealVectorStateSpace>(2);
@@ -254,8 +339,9 @@ PlaneSpace make_space(const TerrainMap& map, const PfRrtConfig& cfg, const PfRrt
   bounds.setLow(1, geo.origin_y);
   bounds.setHigh(1, geo.y_max());
   out.space->setBounds(bounds);
-  out.space->setStateSamplerAllocator(
-      [sampler_seed](const ob::StateSpace* s) { return std::make_shared<SeededPlaneSampler>(s, sampler_seed); });
+  out.space->setStateSamplerAllocator([sampler_seed, informed](const ob::StateSpace* s) {
+    return std::make_shared<SeededPlaneSampler>(s, sampler_seed, informed);
+  });
   out.si = std::make_shared<ob::SpaceInformation>(out.space);
   if (cfg.edge_check == PfRrtEdgeCheck::kDisc) {
     out.si->setStateValidityChecker([&map, need](const ob::State* st) {
@@ -300,6 +386,30 @@ const std::vector<std::pair<PfRrtEdgeLength, std::string>>& pf_rrt_edge_length_n
   static const std::vector<std::pair<PfRrtEdgeLength, std::string>> names = {{PfRrtEdgeLength::kSurface, "surface"},
                                                                              {PfRrtEdgeLength::kPlane, "plane"}};
   return names;
+}
+
+const std::vector<std::pair<PfRrtGoalConnection, std::string>>& pf_rrt_goal_connection_names() {
+  static const std::vector<std::pair<PfRrtGoalConnection, std::string>> names = {
+      {PfRrtGoalConnection::kTolerance, "tolerance"}, {PfRrtGoalConnection::kPutn, "putn"}};
+  return names;
+}
+
+Eigen::Vector3d pf_rrt_spheroid_point(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double transverse_m,
+                                      double u1, double u2, double u3) {
+  const Eigen::Vector3d d = b - a;
+  const double c_min = d.norm();
+  const double c = std::max(transverse_m, c_min);
+  // An orthonormal frame with e1 along a -> b (any e2, e3: the spheroid is round about e1).
+  const Eigen::Vector3d e1 = c_min > 0 ? Eigen::Vector3d(d / c_min) : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d helper = std::abs(e1.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d e2 = helper.cross(e1).normalized();
+  const Eigen::Vector3d e3 = e1.cross(e2);
+  const double polar = std::acos(std::clamp(2.0 * u1 - 1.0, -1.0, 1.0));
+  const double azimuth = 2.0 * M_PI * u2;
+  const double r = std::cbrt(u3);
+  const double major = 0.5 * c, minor = 0.5 * std::sqrt(std::max(0.0, c * c - c_min * c_min));
+  return 0.5 * (a + b) + major * r * std::sin(polar) * std::cos(azimuth) * e1 +
+         minor * r * std::sin(polar) * std::sin(azimuth) * e2 + minor * r * std::cos(polar) * e3;
 }
 
 PfRrtConfig PfRrtConfig::preset(const std::string& name, const std::string& prefix) {
@@ -352,7 +462,23 @@ void PfRrtConfig::fields(settings::Visitor& v) {
   v.flag("stop_at_first_solution", stop_at_first_solution,
          described("return the first exact solution instead of using the whole budget"));
   v.number("rewire_factor", rewire_factor, closed("", 1, inf, "neighbours = k_nearest: OMPL's k_rrt scale"));
-  v.number("goal_tolerance_m", goal_tolerance_m, above("m", 0, inf, "a node this close to the goal reaches it"));
+  v.number("goal_tolerance_m", goal_tolerance_m,
+           above("m", 0, inf,
+                 "a node this close to the goal reaches it (2-D; goal_connection = putn: 3-D between body "
+                 "centres, strictly closer; PUTN's goal_thre 1.0)"));
+  settings::enumeration(v, "goal_connection", goal_connection, pf_rrt_goal_connection_names(),
+                        described("how the tree reaches the goal: OMPL's goal region and a straight finish "
+                                  "(tolerance) or PUTN's candidates within goal_tolerance_m chosen with their edge to "
+                                  "the goal (putn)"));
+  v.flag("informed", informed,
+         described("once a solution exists, sample PUTN's spheroid (path length + informed_margin_m) instead of "
+                   "the map, with no goal bias"));
+  v.number("informed_margin_m", informed_margin_m,
+           closed("m", 0, inf, "informed: added to the path's length for the spheroid's transverse diameter"));
+  v.integer("slice_iterations", slice_iterations,
+            closed("", 0, inf,
+                   "> 0: stop at the end of the slice of this many iterations in which the first solution "
+                   "appears (PUTN's 100 ms slices); 0: off"));
   settings::enumeration(v, "edge_check", edge_check, pf_rrt_edge_check_names(),
                         described("an edge is valid when the body lattice swept along it is clear (body) or a 2-D "
                                   "clearance disc along it is (disc)"));
@@ -391,6 +517,9 @@ void PfRrtConfig::set(const std::string& key, const std::string& value) {
 void PfRrtConfig::validate(const std::string& prefix) const {
   settings::validate(settings::of(*this), "<config>", prefix + ".");
   traversability.validate(prefix + ".traversability");
+  if (goal_connection == PfRrtGoalConnection::kPutn && !grid_neighbours)
+    throw InputError("<config>", prefix + ".grid_neighbours",
+                     "= false: goal_connection = putn records its candidates through the grid");
   if (neighbours == PfRrtNeighbours::kRadius) {
     if (!grid_neighbours)
       throw InputError("<config>", prefix + ".grid_neighbours",
@@ -574,7 +703,9 @@ GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, doub
     }
   }
 
-  const PlaneSpace ps = make_space(map, cfg_, terrain, need, Rng::mix(seed_, 0x73616d70ull));
+  const bool putn_goal = cfg_.goal_connection == PfRrtGoalConnection::kPutn;
+  const auto informed = cfg_.informed ? std::make_shared<InformedSpheroid>() : nullptr;
+  const PlaneSpace ps = make_space(map, cfg_, terrain, need, Rng::mix(seed_, 0x73616d70ull), informed);
   const auto& si = ps.si;
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<ob::RealVectorStateSpace> s0(ps.space), s1(ps.space);
@@ -582,9 +713,17 @@ GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, doub
   s0[1] = start.y;
   s1[0] = goal_x;
   s1[1] = goal_y;
-  pdef->setStartAndGoalStates(s0, s1, cfg_.goal_tolerance_m);
+  if (putn_goal) {
+    pdef->addStartState(s0);
+    auto goal = std::make_shared<UnreachedGoal>(si);
+    goal->setState(s1);
+    pdef->setGoal(goal);
+  } else {
+    pdef->setStartAndGoalStates(s0, s1, cfg_.goal_tolerance_m);
+  }
   auto objective = std::make_shared<PutnObjective>(si, terrain);
   pdef->setOptimizationObjective(objective);
+  const Eigen::Vector3d goal_centre = terrain.node_centre(goal_x, goal_y);
 
   auto planner = std::make_shared<SeededRRTstar>(si, static_cast<std::uint32_t>(Rng::mix(seed_, 0x676f616cull)));
   const bool radius = cfg_.neighbours == PfRrtNeighbours::kRadius;
@@ -597,20 +736,101 @@ GlobalPlanResult PfRrtStar::plan(const TerrainMap& map, const Pose2& start, doub
     planner->use_grid_neighbours(geo.origin_x, geo.origin_y, geo.x_max(), geo.y_max(), cell, cfg_.steer_m,
                                  radius ? cfg_.neighbour_radius_m : 0.0);
   }
+  if (putn_goal) {
+    // PUTN's closeCheck: strictly closer than goal_thre between the body centres, and a
+    // valid edge to the goal; its cost is the edge's PUTN cost.
+    const double tol = cfg_.goal_tolerance_m;
+    const ob::State* goal_state = s1.get();
+    planner->record_goal_candidates([&terrain, &si, &objective, goal_state, goal_centre, tol](const ob::State* st,
+                                                                                          double& edge) {
+      const double* p = st->as<ob::RealVectorStateSpace::StateType>()->values;
+      if (!((terrain.node_centre(p[0], p[1]) - goal_centre).norm() < tol)) return false;
+      if (!si->checkMotion(st, goal_state)) return false;
+      edge = objective->motionCost(st, goal_state).value();
+      return true;
+    });
+  }
   planner->setProblemDefinition(pdef);
   planner->setup();
 
   const unsigned budget = static_cast<unsigned>(cfg_.iterations);
   const bool first_only = cfg_.stop_at_first_solution;
+  const unsigned slice = static_cast<unsigned>(cfg_.slice_iterations);
   int first_it = -1;
+  double informed_cost = std::numeric_limits<double>::infinity();
+  const auto solution_cost = [&]() {
+    return putn_goal ? planner->best_candidate_cost() : planner->bestCost().value();
+  };
+  // The spheroid's transverse diameter: the current path's length between body centres,
+  // its edge to the goal included (PUTN's path_.dis_, which ends on the target), plus the
+  // margin.
+  const auto update_spheroid = [&]() {
+    const std::vector<const ob::State*> states = planner->best_states(putn_goal);
+    double length = 0.0;
+    Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      const double* p = states[k]->as<ob::RealVectorStateSpace::StateType>()->values;
+      const Eigen::Vector3d c = terrain.node_centre(p[0], p[1]);
+      if (k > 0) length += (c - prev).norm();
+      prev = c;
+    }
+    if (!states.empty()) length += (goal_centre - prev).norm();
+    informed->a = terrain.node_centre(start.x, start.y);
+    informed->b = goal_centre;
+    informed->transverse_m = length + cfg_.informed_margin_m;
+    informed->active = true;
+  };
   const ob::PlannerTerminationCondition ptc([&]() {
     const unsigned it = planner->numIterations();
-    if (first_it < 0 && std::isfinite(planner->bestCost().value())) first_it = static_cast<int>(it);
-    return it >= budget || (first_only && first_it >= 0);
+    const double c = solution_cost();
+    if (first_it < 0 && std::isfinite(c)) first_it = static_cast<int>(it);
+    if (informed && std::isfinite(c) && c != informed_cost) {
+      informed_cost = c;
+      update_spheroid();
+      planner->setGoalBias(0.0);  // PUTN samples only the spheroid once it has a path
+    }
+    // The end of the slice in which the first solution appeared (iterations (k-1) S + 1 .. k S).
+    const bool slice_over = slice > 0 && first_it >= 0 &&
+                            it >= (static_cast<unsigned>(first_it) + slice - 1) / slice * slice;
+    return it >= budget || (first_only && first_it >= 0) || slice_over;
   });
   const ob::PlannerStatus st = planner->solve(ptc);
   stats_.iterations = planner->numIterations();
   stats_.first_solution_iteration = first_it;
+  if (informed) {
+    stats_.informed_samples = informed->drawn;
+    stats_.informed_transverse_m = informed->active ? informed->transverse_m : 0.0;
+  }
+  if (putn_goal) {
+    double goal_edge = 0.0;
+    const std::vector<const ob::State*> states = planner->best_states(true, &goal_edge);
+    if (states.empty()) {
+      res.status = PlanStatus::kNoSolution;
+      std::ostringstream s;
+      s << "no node within pf_rrt.goal_tolerance_m = " << cfg_.goal_tolerance_m
+        << " of the goal with a valid edge to it within pf_rrt.iterations = " << cfg_.iterations;
+      res.message = s.str();
+      return res;
+    }
+    std::vector<Pose2> pts;
+    double cost = 0.0;
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      const double* p = states[k]->as<ob::RealVectorStateSpace::StateType>()->values;
+      pts.push_back({p[0], p[1], 0.0});
+      if (k > 0) cost += objective->motionCost(states[k - 1], states[k]).value();
+    }
+    // PUTN's path always ends on the target; a candidate on the goal itself (a goal-bias
+    // sample) adds no second point.
+    if (std::hypot(goal_x - pts.back().x, goal_y - pts.back().y) > 1e-9) {
+      cost += goal_edge;
+      pts.push_back({goal_x, goal_y, 0.0});
+    }
+    stats_.cost = cost;
+    stats_.waypoints = pts;
+    res.path = resample_path(pts, cfg_.path_spacing_m);
+    res.status = PlanStatus::kOk;
+    return res;
+  }
   if (st != ob::PlannerStatus::EXACT_SOLUTION) {
     res.status = PlanStatus::kNoSolution;
     std::ostringstream s;

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "baseline_test_util.hpp"
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/baselines/pf_rrt.hpp"
 #include "capbench/worlds/error.hpp"
+#include "capbench/worlds/rng.hpp"
 #include "settings_check.hpp"
 
 using namespace capbench;
@@ -174,10 +177,11 @@ TEST(GlobalSources, FactoryNamesAndErrors) {
 TEST(PfRrt, SettingsDeclareEveryFieldAndRoundTrip) {
   PfRrtConfig c;
   const auto keys = settings::keys(settings::of(c), "");
-  EXPECT_EQ(keys.size(), 20u + 11u);
+  EXPECT_EQ(keys.size(), 24u + 11u);
   for (const char* k : {"preset", "neighbours", "neighbour_radius_m", "edge_check", "body_lattice", "body_margin_m",
                         "body_check_steps", "body_lateral_points", "body_vertical_points", "edge_length",
                         "check_resolution_m", "path_spacing_m", "grid_neighbours", "stop_at_first_solution",
+                        "goal_connection", "informed", "informed_margin_m", "slice_iterations",
                         "traversability.w_sparsity", "traversability.ratio_max", "traversability.spread_test"})
     EXPECT_TRUE(has_key(keys, k)) << k;
   EXPECT_EQ(keys.front(), "preset");  // first, so that the saved keys in order rebuild a config
@@ -489,4 +493,170 @@ TEST(GlobalSources, PathAttitudeFitsTheContactRectangle) {
   const PathAttitude at = path_attitude(m, p, robot);
   EXPECT_NEAR(at.max_pitch_rad, a, 1e-9);
   EXPECT_GE(p.poses[at.max_pitch_pose].x, 5.0 + 0.5 * robot.wheelbase - 0.1);  // all four wheels on the slope
+}
+
+// ---- PUTN's goal connection, finish and informed sampling --------------------------
+
+namespace {
+
+// Goal bias 1 on open ground: every sample is the goal, so the tree is a line of nodes
+// 0.4 m apart (the steer) from the start toward the goal, one per iteration.
+PfRrtConfig line_config(PfRrtGoalConnection connection, double tolerance) {
+  PfRrtConfig c;
+  c.goal_bias = 1.0;
+  c.goal_connection = connection;
+  c.goal_tolerance_m = tolerance;
+  c.stop_at_first_solution = true;
+  return c;
+}
+
+}  // namespace
+
+// Flat ground (tau 0, so an edge costs its length x (1 + 0.2 / 1.0001)), start (2.2, 5),
+// goal (7, 5): the nodes are at x = 2.2 + 0.4 k. PUTN's rule (3-D between body centres,
+// here the 2-D distance, strictly below 1 m) first holds for k = 10, x = 6.2 (0.8 m; k = 9
+// is 1.2 m away), in iteration 10; the path is finished on the goal and costs
+// 4.8 x (1 + 0.2 / 1.0001) whichever nodes the rewiring skips. OMPL's 0.2 m region is
+// reached in iteration 12 (x = 6.6 in 11, then the goal itself, 0.4 m away).
+TEST(PfRrt, PutnGoalConnectionEndsAtTheHandComputedNode) {
+  const TerrainMap m = make_map(10.0, 0.1, [](double, double) { return 0.0; });
+  const double per_m = 1.0 + 0.2 / 1.0001;
+  PfRrtStar p(RobotSpec{}, line_config(PfRrtGoalConnection::kPutn, 1.0), 1);
+  const GlobalPlanResult r = p.plan(m, {2.2, 5.0, 0.0}, 7.0, 5.0);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const PfRrtStats& st = p.last_stats();
+  EXPECT_EQ(st.first_solution_iteration, 10);
+  EXPECT_EQ(st.iterations, 10u);
+  ASSERT_GE(st.waypoints.size(), 3u);
+  EXPECT_NEAR(st.waypoints[st.waypoints.size() - 2].x, 6.2, 1e-9);
+  EXPECT_NEAR(st.waypoints[st.waypoints.size() - 2].y, 5.0, 1e-9);
+  EXPECT_EQ(st.waypoints.back().x, 7.0);
+  EXPECT_EQ(st.waypoints.back().y, 5.0);
+  EXPECT_NEAR(st.cost, 4.8 * per_m, 1e-9);
+  EXPECT_NEAR(r.path.poses.back().x, 7.0, 1e-12);
+
+  PfRrtStar t(RobotSpec{}, line_config(PfRrtGoalConnection::kTolerance, 0.2), 1);
+  ASSERT_EQ(t.plan(m, {2.2, 5.0, 0.0}, 7.0, 5.0).status, PlanStatus::kOk);
+  EXPECT_EQ(t.last_stats().first_solution_iteration, 12);
+  EXPECT_NEAR(t.last_stats().waypoints.back().x, 7.0, 1e-9);
+  EXPECT_NEAR(t.last_stats().cost, 4.8 * per_m, 1e-9);
+}
+
+// On a 40 deg slope rising along x, the body centres of nodes d apart along x are
+// d / cos(40 deg) apart: x = 6.2 is 0.8 / 0.766 = 1.044 m from the goal's, so PUTN's
+// 1 m rule waits for x = 6.6 (0.522 m), iteration 11, while OMPL's 2-D region of 1 m
+// takes x = 6.2 in iteration 10.
+TEST(PfRrt, PutnGoalConnectionMeasuresBetweenBodyCentresIn3D) {
+  const double k = std::tan(40.0 * M_PI / 180.0);
+  const TerrainMap m = make_map(10.0, 0.1, [k](double x, double) { return k * x; });
+  PfRrtStar p(RobotSpec{}, line_config(PfRrtGoalConnection::kPutn, 1.0), 1);
+  ASSERT_EQ(p.plan(m, {2.2, 5.0, 0.0}, 7.0, 5.0).status, PlanStatus::kOk);
+  const auto& wp = p.last_stats().waypoints;
+  EXPECT_EQ(p.last_stats().first_solution_iteration, 11);
+  ASSERT_GE(wp.size(), 3u);
+  EXPECT_NEAR(wp[wp.size() - 2].x, 6.6, 1e-9);
+  EXPECT_EQ(wp.back().x, 7.0);
+
+  PfRrtStar t(RobotSpec{}, line_config(PfRrtGoalConnection::kTolerance, 1.0), 1);
+  ASSERT_EQ(t.plan(m, {2.2, 5.0, 0.0}, 7.0, 5.0).status, PlanStatus::kOk);
+  const auto& tw = t.last_stats().waypoints;
+  EXPECT_EQ(t.last_stats().first_solution_iteration, 10);
+  ASSERT_GE(tw.size(), 3u);
+  EXPECT_NEAR(tw[tw.size() - 2].x, 6.2, 1e-9);
+  EXPECT_EQ(tw.back().x, 7.0);  // the straight finish
+}
+
+// slice_iterations: the first solution of the line above comes in iteration 10, so the
+// search ends at 10 with slices of 5 (the end of the second), at 25 with slices of 25.
+TEST(PfRrt, SliceIterationsEndTheSliceOfTheFirstSolution) {
+  const TerrainMap m = make_map(10.0, 0.1, [](double, double) { return 0.0; });
+  for (const auto& [slice, expected] : std::vector<std::pair<int, unsigned>>{{5, 10u}, {25, 25u}, {3, 12u}}) {
+    PfRrtConfig c = line_config(PfRrtGoalConnection::kPutn, 1.0);
+    c.stop_at_first_solution = false;
+    c.slice_iterations = slice;
+    PfRrtStar p(RobotSpec{}, c, 1);
+    ASSERT_EQ(p.plan(m, {2.2, 5.0, 0.0}, 7.0, 5.0).status, PlanStatus::kOk);
+    EXPECT_EQ(p.last_stats().first_solution_iteration, 10);
+    EXPECT_EQ(p.last_stats().iterations, expected) << "slice " << slice;
+  }
+}
+
+// Foci (0,0,0), (4,0,0), transverse diameter 5: semi-axes 2.5 and sqrt(25 - 16) / 2 = 1.5
+// about the centre (2,0,0); the frame's e2 is z x e1 = +y, e3 = e1 x e2 = +z.
+TEST(PfRrt, SpheroidPointIsPutnsBallMappedOntoTheSpheroid) {
+  const Eigen::Vector3d a(0, 0, 0), b(4, 0, 0);
+  const auto at = [&](double u1, double u2, double u3) { return pf_rrt_spheroid_point(a, b, 5.0, u1, u2, u3); };
+  EXPECT_TRUE(at(0.5, 0.0, 1.0).isApprox(Eigen::Vector3d(4.5, 0, 0), 1e-12));   // end of the major axis
+  EXPECT_TRUE(at(0.5, 0.5, 1.0).isApprox(Eigen::Vector3d(-0.5, 0, 0), 1e-12));  // the other end
+  EXPECT_NEAR((at(0.5, 0.25, 1.0) - Eigen::Vector3d(2, 1.5, 0)).norm(), 0.0, 1e-12);  // minor, +y
+  EXPECT_NEAR((at(1.0, 0.0, 1.0) - Eigen::Vector3d(2, 0, 1.5)).norm(), 0.0, 1e-12);   // polar 0: +z
+  EXPECT_NEAR((at(0.5, 0.0, 0.125) - Eigen::Vector3d(3.25, 0, 0)).norm(), 0.0, 1e-12);  // radius 0.5
+  // Below the foci's distance the spheroid is the segment between them.
+  EXPECT_NEAR((pf_rrt_spheroid_point(a, b, 3.0, 0.5, 0.25, 1.0) - Eigen::Vector3d(2, 0, 0)).norm(), 0.0, 1e-12);
+
+  // Random draws, foci at different heights: all inside, some near the surface.
+  const Eigen::Vector3d p(1.0, 2.0, 0.3), q(6.0, 4.0, 1.1);
+  const double c = (q - p).norm() + 1.0;
+  Rng rng(7);
+  double max_sum = 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+    const Eigen::Vector3d x = pf_rrt_spheroid_point(p, q, c, u1, u2, u3);
+    const double sum = (x - p).norm() + (x - q).norm();
+    ASSERT_LE(sum, c + 1e-9);
+    max_sum = std::max(max_sum, sum);
+    mean += x / n;
+  }
+  EXPECT_GT(max_sum, c - 0.01);
+  EXPECT_LT((mean - 0.5 * (p + q)).norm(), 0.05);
+}
+
+// informed: before the first solution nothing changes (the same draws, the same first
+// solution); after it, every sample comes from the spheroid (no goal bias), whose
+// transverse diameter at the end is the returned path's length + 1 m: on flat ground the
+// length is the cost / (1 + 0.2 / 1.0001).
+TEST(PfRrt, InformedSamplingDrawsEverySampleAfterTheFirstSolutionFromTheSpheroid) {
+  const TerrainMap m = make_map(20.0, 0.1, [](double, double) { return 0.0; });
+  for (const auto connection : {PfRrtGoalConnection::kTolerance, PfRrtGoalConnection::kPutn}) {
+    PfRrtConfig c;
+    c.iterations = 2000;
+    c.goal_connection = connection;
+    PfRrtStar plain(RobotSpec{}, c, 3);
+    ASSERT_EQ(plain.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0).status, PlanStatus::kOk);
+    c.informed = true;
+    PfRrtStar inf(RobotSpec{}, c, 3);
+    const GlobalPlanResult r = inf.plan(m, {2.0, 10.0, 0.0}, 18.0, 10.0);
+    ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+    const PfRrtStats& st = inf.last_stats();
+    EXPECT_EQ(plain.last_stats().informed_samples, 0u);
+    EXPECT_EQ(st.first_solution_iteration, plain.last_stats().first_solution_iteration);
+    ASSERT_GT(st.first_solution_iteration, 0);
+    EXPECT_EQ(st.informed_samples, st.iterations - static_cast<unsigned>(st.first_solution_iteration));
+    EXPECT_NEAR(st.informed_transverse_m, st.cost / (1.0 + 0.2 / 1.0001) + 1.0, 1e-9);
+    EXPECT_GE(st.informed_transverse_m, 16.0 + 1.0);
+  }
+}
+
+TEST(PfRrt, PutnGoalConnectionNeedsTheGrid) {
+  PfRrtConfig c;
+  c.set("neighbours", "k_nearest");
+  c.set("grid_neighbours", "false");
+  EXPECT_NO_THROW(c.validate());
+  c.set("goal_connection", "putn");
+  try {
+    c.validate();
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "pf_rrt.grid_neighbours");
+  }
+  // Every preset keeps today's connection, no informed sampling and no slices.
+  for (const auto& name : PfRrtConfig::preset_names()) {
+    const PfRrtConfig p = PfRrtConfig::preset(name);
+    EXPECT_EQ(p.goal_connection, PfRrtGoalConnection::kTolerance) << name;
+    EXPECT_FALSE(p.informed) << name;
+    EXPECT_EQ(p.slice_iterations, 0) << name;
+    EXPECT_EQ(p.goal_tolerance_m, 0.2) << name;
+  }
 }

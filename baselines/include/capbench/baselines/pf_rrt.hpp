@@ -40,7 +40,24 @@
 // our own that answers every radius query with neighbour_radius_m (RangeGridNN in
 // pf_rrt.cpp); OMPL's r-disc RRT* applies no range test of its own to neighbours.
 //
-// Budget: an iteration count, never wall-clock time, so results repeat.
+// Goal connection (goal_connection): `tolerance`, OMPL's goal region, a node within
+// goal_tolerance_m (2-D) of the goal reaches it, and the cheapest such node's path is
+// finished with a straight edge to the goal when that edge is valid. `putn`, PUTN's
+// closeCheck/generatePath: a node (not the root) closer than goal_tolerance_m (3-D,
+// between the nodes' body centres) to the goal node whose edge to the goal is valid is
+// a candidate, and the path runs through the candidate of the least tree cost plus
+// goal-edge cost and always ends on the goal.
+//
+// Informed sampling (informed; PUTN's sampleInEllipsoid): once a solution exists, every
+// sample is drawn uniformly in the prolate spheroid whose foci are the start's and the
+// goal's body centres and whose transverse diameter is the current path's 3-D length
+// (between body centres, the goal edge included) plus informed_margin_m, and projected
+// onto the plane; the goal bias stops. The spheroid bounds the path LENGTH, not the cost,
+// as PUTN's does.
+//
+// Budget: an iteration count, never wall-clock time, so results repeat. PUTN searches
+// in 100 ms slices until the slice in which a first solution appears ends;
+// slice_iterations > 0 stands in for that with slices of that many iterations.
 //
 // Randomness: OMPL's ompl::RNG::setSeed is process-global and only takes effect
 // before the first RNG is constructed, so it cannot make repeated runs in one process
@@ -82,6 +99,11 @@ const std::vector<std::pair<PfRrtBodyLattice, std::string>>& pf_rrt_body_lattice
 enum class PfRrtEdgeLength { kSurface, kPlane };
 const std::vector<std::pair<PfRrtEdgeLength, std::string>>& pf_rrt_edge_length_names();  // "surface", "plane"
 
+// How the tree reaches the goal: kTolerance, OMPL's goal region and a straight finish;
+// kPutn, PUTN's candidates within the tolerance, chosen with their edge to the goal.
+enum class PfRrtGoalConnection { kTolerance, kPutn };
+const std::vector<std::pair<PfRrtGoalConnection, std::string>>& pf_rrt_goal_connection_names();  // "tolerance", "putn"
+
 struct PfRrtConfig {
   // The preset this config started from (a field, so that the saved config names it;
   // set() of "preset" replaces the whole config by preset(value)).
@@ -93,7 +115,11 @@ struct PfRrtConfig {
   int iterations = 10000;              // RRT* iterations per query (the budget)
   bool stop_at_first_solution = false; // return the first exact solution instead
   double rewire_factor = 1.1;          // kKNearest: OMPL's k_rrt scale
-  double goal_tolerance_m = 0.2;       // [m]
+  double goal_tolerance_m = 0.2;       // [m] (PUTN's goal_thre: 1.0)
+  PfRrtGoalConnection goal_connection = PfRrtGoalConnection::kTolerance;
+  bool informed = false;               // sample PUTN's spheroid once a solution exists
+  double informed_margin_m = 1.0;      // [m] added to the path length for the spheroid (PUTN: 1.0)
+  int slice_iterations = 0;            // > 0: stop at the end of the slice holding the first solution
   PfRrtEdgeCheck edge_check = PfRrtEdgeCheck::kBody;
   PfRrtBodyLattice body_lattice = PfRrtBodyLattice::kRobot;
   double body_margin_m = 0.0;          // [m] kBody: added to the lattice's half-width
@@ -171,10 +197,20 @@ class PfRrtTerrain {
   mutable std::vector<Eigen::Vector3d> normal_;
 };
 
+// A point uniform in the prolate spheroid of foci a and b and transverse diameter
+// transverse_m (the points whose distances to a and b sum to at most it), from three
+// uniforms in [0, 1) as PUTN draws them: polar angle acos(2 u1 - 1), azimuth 2 pi u2 about
+// a - b, radius u3^(1/3) of the unit ball. u1 = 0.5, u2 = 0, u3 -> 1 gives the end of the
+// major axis beyond b. transverse_m below |b - a| is taken as |b - a| (a segment).
+Eigen::Vector3d pf_rrt_spheroid_point(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double transverse_m,
+                                      double u1, double u2, double u3);
+
 struct PfRrtStats {
   unsigned iterations = 0;
   double cost = 0.0;          // PUTN cost of the returned path
   int first_solution_iteration = -1;
+  unsigned informed_samples = 0;  // samples drawn in the spheroid (informed)
+  double informed_transverse_m = 0.0;  // the spheroid's last transverse diameter (0: never)
   std::vector<Pose2> waypoints;  // the tree's path (and the finish to the goal), before resampling
 };
 
