@@ -108,6 +108,8 @@ void compare_command(const CompareArgs& a) {
   for (const auto& c : cmp) {
     std::cout << c.verdict << "  " << c.cell;
     for (std::size_t k = 0; k < c.reasons.size(); ++k) std::cout << (k ? "; " : ": ") << c.reasons[k];
+    const std::string p = c.paired_text();
+    if (!p.empty()) std::cout << " [" << p << "]";
     std::cout << "\n";
     bad += c.verdict == "regressed" || c.verdict == "missing";
   }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "capbench/worlds/error.hpp"
 
@@ -19,7 +20,52 @@ std::string key_text(const std::tuple<std::string, std::string, std::string, std
   return std::get<0>(k) + "/" + std::get<1>(k) + "/" + std::get<2>(k) + "/" + std::get<3>(k);
 }
 
+// The cell's episodes of both runs paired by repetition.
+void paired(const ResultTable& cur, const ResultTable& ref,
+            const std::tuple<std::string, std::string, std::string, std::string>& key, CellComparison* c) {
+  const auto in_cell = [&](const EpisodeRow& r) {
+    return r.world == std::get<0>(key) && r.task == std::get<1>(key) && r.global == std::get<2>(key) &&
+           r.planner == std::get<3>(key);
+  };
+  std::map<int, const EpisodeRow*> by_rep;
+  for (const EpisodeRow& r : ref.rows)
+    if (in_cell(r)) by_rep[r.repetition] = &r;
+  int n = 0, cur_only = 0, ref_only = 0;
+  std::vector<double> du, dt;
+  for (const EpisodeRow& r : cur.rows) {
+    if (!in_cell(r)) continue;
+    const auto it = by_rep.find(r.repetition);
+    if (it == by_rep.end()) continue;
+    const EpisodeRow& b = *it->second;
+    ++n;
+    cur_only += r.success && !b.success;
+    ref_only += !r.success && b.success;
+    if (r.success && b.success) {
+      if (r.upsilon && b.upsilon) du.push_back(*r.upsilon - *b.upsilon);
+      if (r.time_s && b.time_s) dt.push_back(*r.time_s - *b.time_s);
+    }
+  }
+  c->success = stats::mcnemar_exact(cur_only, ref_only, n);
+  c->upsilon = stats::wilcoxon_signed_rank(du);
+  c->time = stats::wilcoxon_signed_rank(dt);
+}
+
 }  // namespace
+
+std::string CellComparison::paired_text() const {
+  if (success.pairs == 0) return "";
+  std::string s = "paired on " + std::to_string(success.pairs) + ": success current only " +
+                  std::to_string(success.a_only) + ", reference only " + std::to_string(success.b_only) +
+                  " (McNemar p " + num(success.p, 3) + ")";
+  const auto rank = [&](const stats::SignedRank& r, const char* what, const char* unit, int d) {
+    if (r.n == 0 && r.zeros == 0) return;
+    s += "; " + std::string(what) + " median change " + num(r.median_diff, d) + " " + unit + " over " +
+         std::to_string(r.n + r.zeros) + " (Wilcoxon p " + num(r.p, 3) + ")";
+  };
+  rank(upsilon, "Upsilon", "rad", 4);
+  rank(time, "T", "s", 2);
+  return s;
+}
 
 void CompareTolerance::validate() const {
   const auto check = [](double v, const char* name) {
@@ -71,6 +117,7 @@ std::vector<CellComparison> compare_tables(const ResultTable& cur, const ResultT
                             num(rc.time.mean, 3) + ")");
     }
     c.verdict = c.reasons.empty() ? "ok" : "regressed";
+    paired(cur, ref, key, &c);
     out.push_back(c);
   }
   for (const auto& [key, cc] : cur.cells) {

@@ -285,6 +285,7 @@ ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& 
     c.success_ci = stats::wilson(c.successes, c.episodes);
   }
   t.pairs = paired_tests(rows, t);
+  t.rows = rows;
   return t;
 }
 

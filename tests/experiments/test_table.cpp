@@ -227,6 +227,23 @@ TEST(Compare, FlagsSuccessDropsAndGrowthBeyondTolerance) {
   for (const auto& c : cmp)
     if (c.verdict != "ok") bad.insert(c.cell);
   EXPECT_EQ(bad, (std::set<std::string>{"hilliness/default/hybrid_astar/teb", "hilliness/default/none/cap"}));
+  // The paired view of each cell: the same repetitions of both runs.
+  for (const auto& c : cmp) {
+    if (c.cell == "hilliness/default/none/cap") {
+      // Reference reached r0-r3, the current run r1-r3: reference only 1, p = 1.
+      EXPECT_EQ(c.success.pairs, 5);
+      EXPECT_EQ(c.success.a_only, 0);
+      EXPECT_EQ(c.success.b_only, 1);
+      EXPECT_EQ(c.success.p, 1.0);
+      EXPECT_NE(c.paired_text().find("reference only 1 (McNemar p 1.000)"), std::string::npos) << c.paired_text();
+    }
+    if (c.cell == "hilliness/default/hybrid_astar/teb") {
+      // Every T 2 s longer, in all 5 pairs: the median change is 2 s, W- = 0.
+      EXPECT_EQ(c.time.n, 5);
+      EXPECT_NEAR(c.time.median_diff, 2.0, 1e-12);
+      EXPECT_EQ(c.time.w_minus, 0.0);
+    }
+  }
   tol.time_abs_s = 2.5;
   tol.success_drop = 0.2;
   EXPECT_FALSE(any_regression(compare_tables(build_table(rows), ref, tol)));

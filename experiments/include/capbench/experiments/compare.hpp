@@ -20,6 +20,13 @@ struct CellComparison {
   std::string cell;     // world/task/global/planner
   std::string verdict;  // "ok", "regressed", "missing", "new"
   std::vector<std::string> reasons;
+  // The current run against the reference on the repetitions both ran (stats.hpp):
+  // McNemar on success (A = current, B = reference), Wilcoxon signed-rank on Upsilon
+  // and T (current - reference) over the repetitions both reached. Informative: the
+  // verdict follows the tolerances.
+  stats::McNemar success;
+  stats::SignedRank upsilon, time;
+  std::string paired_text() const;  // one line, "" when no repetition is shared
 };
 
 // Every cell of both tables; a reference cell absent from `current` is "missing"

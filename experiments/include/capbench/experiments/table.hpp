@@ -84,6 +84,7 @@ struct ResultTable {
   // kPooled over all of them.
   bool pooled = false;
   std::vector<PairTest> pairs;  // per scene (and pooled), in table order
+  std::vector<EpisodeRow> rows;  // the episodes the table was built from
 
   const Cell* cell(const std::string& world, const std::string& task, const std::string& global,
                    const std::string& planner) const;
