@@ -301,6 +301,10 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
   sum.initial_cost = sum.final_cost = cost;
   if (n == 0) return sum;
   read_x(&x_);
+  if (o.step_rule == LmStepRule::kG2o) {
+    solve_g2o(o, cost, &sum);
+    return sum;
+  }
   double radius = o.initial_radius, decrease_factor = 2.0;
   Eigen::VectorXd step(n), x_try(n), g_try(n);
   const auto project = [&](double alpha, Eigen::VectorXd* out) {
@@ -384,6 +388,75 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
   }
   write_x(x_);
   return sum;
+}
+
+void BandLm::solve_g2o(const BandLmOptions& o, double cost, BandLmSummary* sum) {
+  const int n = num_free_variables();
+  // g2o measures chi2 = sum e^T Omega e = 2 * cost.
+  double lambda = 0.0;
+  for (int v = 0; v < n; ++v) lambda = std::max(lambda, std::abs(h_[slot(v, v)]));
+  lambda *= o.g2o_tau;
+  double nu = 2.0;
+  Eigen::VectorXd step(n), x_try(n);
+  bool stop = false;
+  for (int it = 0; it < o.max_iterations && !stop; ++it) {
+    double rho = 0.0;
+    int trials = 0;
+    bool accepted = false;
+    do {
+      chol_ = h_;
+      for (int v = 0; v < n; ++v) chol_[slot(v, v)] += lambda;
+      bool solved = band_cholesky(n, bw_, &chol_);
+      double chi2_new = std::numeric_limits<double>::max(), fa = 0.0;
+      if (solved) {
+        step = -g_;
+        band_solve(n, bw_, chol_, &step);
+        solved = step.allFinite();
+      }
+      if (solved) {
+        for (int v = 0; v < n; ++v) x_try[v] = std::max(x_[v] + step[v], lower_[static_cast<std::size_t>(v)]);
+        write_x(x_try);
+        ++sum->evaluations;
+        if (evaluate(false, &fa) && std::isfinite(fa)) chi2_new = 2.0 * fa;
+      }
+      // g2o's computeScale: delta . (lambda delta + b) with b = -J^T r, plus 1e-3.
+      double scale = 1.0;
+      if (solved) {
+        scale = 1e-3;
+        for (int v = 0; v < n; ++v) scale += step[v] * (lambda * step[v] - g_[v]);
+      }
+      rho = (2.0 * cost - chi2_new) / scale;
+      ++trials;
+      ++sum->trials;
+      if (rho > 0.0 && chi2_new < std::numeric_limits<double>::max() && solved) {
+        const double alpha = std::min(1.0 - std::pow(2.0 * rho - 1.0, 3), 2.0 / 3.0);
+        lambda *= std::max(1.0 / 3.0, alpha);
+        nu = 2.0;
+        x_ = x_try;
+        cost = fa;
+        sum->final_cost = cost;
+        ++sum->iterations;
+        accepted = true;
+      } else {
+        lambda *= nu;
+        nu *= 2.0;
+        write_x(x_);
+        if (!std::isfinite(lambda)) break;
+      }
+    } while (rho < 0.0 && trials < o.g2o_max_trials);
+    // g2o's Terminate: every trial used (even if the last was accepted), no change, or
+    // an infinite lambda.
+    stop = trials == o.g2o_max_trials || rho == 0.0 || !std::isfinite(lambda);
+    if (accepted && !stop && it + 1 < o.max_iterations) {
+      ++sum->evaluations;
+      if (!evaluate(true, &cost)) {
+        sum->ok = false;
+        break;
+      }
+    }
+  }
+  sum->lambda = lambda;
+  write_x(x_);
 }
 
 }  // namespace capbench

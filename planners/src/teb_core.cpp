@@ -19,6 +19,30 @@ const std::vector<std::pair<TebSolver, std::string>>& teb_solver_names() {
   return names;
 }
 
+const std::vector<std::pair<TebObstacleAssociation, std::string>>& teb_obstacle_association_names() {
+  static const std::vector<std::pair<TebObstacleAssociation, std::string>> names{
+      {TebObstacleAssociation::kNearest, "nearest"}, {TebObstacleAssociation::kTeb, "teb"}};
+  return names;
+}
+
+const std::vector<std::pair<TebVelocitySign, std::string>>& teb_velocity_sign_names() {
+  static const std::vector<std::pair<TebVelocitySign, std::string>> names{{TebVelocitySign::kHard, "hard"},
+                                                                         {TebVelocitySign::kSmooth, "smooth"}};
+  return names;
+}
+
+const std::vector<std::pair<TebResizeRule, std::string>>& teb_resize_rule_names() {
+  static const std::vector<std::pair<TebResizeRule, std::string>> names{{TebResizeRule::kCapbench, "capbench"},
+                                                                       {TebResizeRule::kTeb, "teb"}};
+  return names;
+}
+
+const std::vector<std::pair<LmStepRule, std::string>>& lm_step_rule_names() {
+  static const std::vector<std::pair<LmStepRule, std::string>> names{{LmStepRule::kCeres, "ceres"},
+                                                                    {LmStepRule::kG2o, "g2o"}};
+  return names;
+}
+
 std::pair<std::string, std::string> teb_setting_alias(const std::string& key, const std::string& value,
                                                       const std::string& prefix) {
   if (key != "band_lm") return {key, value};
@@ -36,6 +60,11 @@ void TebConfig::fields(settings::Visitor& v) {
   v.number("dt_hysteresis", dt_hysteresis, closed("s", 0, 10, "gaps below dt_ref - dt_hysteresis are merged"));
   v.integer("min_poses", min_poses, closed("", 2, 10000, "fewest poses of the band"));
   v.integer("max_poses", max_poses, closed("", 2, 10000, "most poses of the band"));
+  v.integer("resize_passes", resize_passes,
+            closed("", 1, 100, "passes of band resizing until unchanged (teb_local_planner: 1)"));
+  settings::enumeration(v, "resize_rule", resize_rule, teb_resize_rule_names(),
+                        settings::described("one resizing pass: capbench's, or teb (autoResize: a changed gap is "
+                                            "checked again, the last gap's surplus dropped)"));
   v.integer("outer_iterations", outer_iterations,
             closed("", 1, 100, "resize and re-association rounds per plan, each followed by LM"));
   v.integer("inner_iterations", inner_iterations, closed("", 1, 1000, "LM iterations per outer iteration"));
@@ -48,6 +77,19 @@ void TebConfig::fields(settings::Visitor& v) {
            closed("", 0, 1, "hinge margin: a bound b is penalised from b - epsilon on (units of each bound)"));
   v.number("min_obstacle_dist", min_obstacle_dist,
            closed("m", 0, 10, "clearance from the robot centre to the nearest obstacle sample centre"));
+  settings::enumeration(v, "obstacle_association", obstacle_association, teb_obstacle_association_names(),
+                        settings::described("obstacle samples with a term per pose: nearest (the single nearest) "
+                                            "or teb (all close ones, and the nearest left and right)"));
+  v.number("obstacle_inclusion_factor", obstacle_inclusion_factor,
+           closed("", 0, 100, "teb association: every sample within this x min_obstacle_dist gets a term"));
+  v.number("obstacle_cutoff_factor", obstacle_cutoff_factor,
+           closed("", 1, 100, "teb association: samples beyond this x min_obstacle_dist get none"));
+  v.number("inflation_dist", inflation_dist,
+           closed("m", 0, 15, "buffer zone of the inflation residual (only when > min_obstacle_dist, as TEB)"));
+  v.number("w_inflation", w_inflation, closed("", 0, inf, "weight of the inflation residual (0: none)"));
+  settings::enumeration(v, "velocity_sign", velocity_sign, teb_velocity_sign_names(),
+                        settings::described("direction sign of a segment's velocity: hard, or smooth "
+                                            "(TEB's fast_sigmoid(100 x projection))"));
   v.number("via_spacing", via_spacing,
            closed("m", 0, 100, "spacing of via points taken from the global path (0: no via points)"));
   v.number("w_time", w_time, above("", 0, inf, "weight of the total time"));
@@ -64,6 +106,13 @@ void TebConfig::fields(settings::Visitor& v) {
   v.number("goal_jump", goal_jump, above("m", 0, inf, "a goal moved further than this replans from a straight line"));
   settings::enumeration(v, "solver", solver, teb_solver_names(),
                         settings::described("least-squares solver: Ceres' LM or BandLm (band_lm.hpp)"));
+  settings::enumeration(v, "lm_step_rule", lm_step_rule, lm_step_rule_names(),
+                        settings::described("BandLm's LM step rule: ceres (trust region) or g2o (TEB's "
+                                            "Levenberg; needs solver = band_lm)"));
+  v.integer("feasibility_check_poses", feasibility_check_poses,
+            closed("", 0, 10000, "TEB's feasibility check on poses 0..this after each plan (0: none; TEB: 5)"));
+  v.number("feasibility_radius", feasibility_radius,
+           above("m", 0, 10, "feasibility check: no obstacle sample this close to a checked pose centre"));
 }
 
 namespace {
@@ -108,6 +157,7 @@ class CeresBandSolver final : public BandSolver {
 // BandLm (band_lm.hpp): the same step rule on the banded normal equations.
 class BandLmBandSolver final : public BandSolver {
  public:
+  explicit BandLmBandSolver(LmStepRule rule) : rule_(rule) {}
   void add(ceres::CostFunction* cost, std::initializer_list<double*> blocks) override { lm_.add(cost, blocks); }
   void add_band(Band& band, double min_dt) override {
     // Interleaved pose k, gap k: J^T J stays banded.
@@ -126,12 +176,14 @@ class BandLmBandSolver final : public BandSolver {
   }
   Result solve(int max_iterations) override {
     BandLmOptions opt;
+    opt.step_rule = rule_;
     opt.max_iterations = max_iterations;
     const BandLmSummary summary = lm_.solve(opt);
     return {summary.iterations, summary.ok ? summary.final_cost : std::numeric_limits<double>::quiet_NaN()};
   }
 
  private:
+  LmStepRule rule_;
   BandLm lm_;
 };
 
@@ -145,8 +197,8 @@ void require(bool ok, const std::string& prefix, const char* field, V v, const c
 
 }  // namespace
 
-std::unique_ptr<BandSolver> make_band_solver(TebSolver solver) {
-  if (solver == TebSolver::kBandLm) return std::make_unique<BandLmBandSolver>();
+std::unique_ptr<BandSolver> make_band_solver(TebSolver solver, LmStepRule step_rule) {
+  if (solver == TebSolver::kBandLm) return std::make_unique<BandLmBandSolver>(step_rule);
   return std::make_unique<CeresBandSolver>();
 }
 
@@ -156,6 +208,8 @@ void TebConfig::validate(const std::string& p) const {
   require(max_poses >= min_poses, p, "max_poses", max_poses, "must be >= min_poses");
   require(penalty_epsilon < std::min({v_max, v_max_backwards, omega_max, a_max, alpha_max}), p, "penalty_epsilon",
           penalty_epsilon, "must be below every limit");
+  require(lm_step_rule != LmStepRule::kG2o || solver == TebSolver::kBandLm, p, "lm_step_rule", "g2o",
+          "needs solver = band_lm (Ceres has its own step rule)");
 }
 
 TimedTrajectory Band::to_trajectory() const {
@@ -263,21 +317,28 @@ void TebCore::initialise(const RobotState& state, const Pose2& goal, bool goal_y
   band_.dt.assign(static_cast<std::size_t>(segments), dt);
 }
 
+namespace {
+std::array<double, 3> midpose(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), wrap_angle(a[2] + 0.5 * wrap_angle(b[2] - a[2]))};
+}
+}  // namespace
+
 void TebCore::resize() {
+  if (cfg_.resize_rule == TebResizeRule::kTeb) {
+    resize_teb();
+    return;
+  }
   const double ref = cfg_.dt_ref, hyst = cfg_.dt_hysteresis;
   auto& P = band_.poses;
   auto& D = band_.dt;
   bool modified = true;
-  for (int rep = 0; rep < 100 && modified; ++rep) {
+  for (int rep = 0; rep < cfg_.resize_passes && modified; ++rep) {
     modified = false;
     for (std::size_t i = 0; i < D.size(); ++i) {
       const int n = static_cast<int>(P.size());
       if (D[i] > ref + hyst && n < cfg_.max_poses) {
         if (D[i] > 2.0 * ref) {
-          const auto& a = P[i];
-          const auto& b = P[i + 1];
-          const std::array<double, 3> mid = {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]),
-                                             wrap_angle(a[2] + 0.5 * wrap_angle(b[2] - a[2]))};
+          const std::array<double, 3> mid = midpose(P[i], P[i + 1]);
           const double half = 0.5 * D[i];
           P.insert(P.begin() + static_cast<std::ptrdiff_t>(i) + 1, mid);
           D[i] = half;
@@ -302,6 +363,156 @@ void TebCore::resize() {
       }
     }
   }
+}
+
+void TebCore::resize_teb() {
+  // TimedElasticBand::autoResize (teb.cpp:227-287): after a split or a merge into the
+  // next gap the same index is checked again; a surplus of the last gap is dropped. The
+  // pose limits count poses, as in resize() (TEB counts time gaps).
+  const double ref = cfg_.dt_ref, hyst = cfg_.dt_hysteresis;
+  auto& P = band_.poses;
+  auto& D = band_.dt;
+  bool modified = true;
+  for (int rep = 0; rep < cfg_.resize_passes && modified; ++rep) {
+    modified = false;
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(D.size()); ++i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      const int n = static_cast<int>(P.size());
+      const bool last = u + 1 == D.size();
+      if (D[u] > ref + hyst && n < cfg_.max_poses) {
+        if (D[u] > 2.0 * ref) {
+          const std::array<double, 3> mid = midpose(P[u], P[u + 1]);
+          const double half = 0.5 * D[u];
+          D[u] = half;
+          P.insert(P.begin() + i + 1, mid);
+          D.insert(D.begin() + i + 1, half);
+          --i;
+          modified = true;
+        } else {
+          if (!last) D[u + 1] += D[u] - ref;
+          D[u] = ref;
+        }
+      } else if (D[u] < ref - hyst && n > cfg_.min_poses) {
+        if (!last) {
+          D[u + 1] += D[u];
+          D.erase(D.begin() + i);
+          P.erase(P.begin() + i + 1);
+          --i;
+          modified = true;
+        } else if (i > 0) {
+          D[u - 1] += D[u];
+          D.erase(D.begin() + i);
+          P.erase(P.begin() + i);
+          modified = true;
+        }
+      }
+    }
+  }
+}
+
+std::vector<Eigen::Vector2d> TebCore::associated_obstacles(const TerrainMap& map,
+                                                          const std::array<double, 3>& pose) const {
+  const TebConfig& c = cfg_;
+  std::vector<Eigen::Vector2d> out;
+  const double px = pose[0], py = pose[1];
+  if (c.obstacle_association == TebObstacleAssociation::kNearest) {
+    Eigen::Vector2d o;
+    if (!map.nearest_obstacle(px, py, &o)) return out;
+    const double d = std::hypot(px - o.x(), py - o.y());
+    if (d > 2.0 * (c.min_obstacle_dist + c.penalty_epsilon) + 0.5) return out;
+    out.push_back(o);
+    return out;
+  }
+  // TEB's rule (op.cpp AddEdgesObstacles) over the obstacle samples of the grid window
+  // that can lie within the cut-off, row by row: a deterministic order, in which the
+  // first of equally near samples wins.
+  const double r_in = c.obstacle_inclusion_factor * c.min_obstacle_dist;
+  const double r_cut = c.obstacle_cutoff_factor * c.min_obstacle_dist;
+  const GridGeometry& g = map.geometry();
+  const auto cell_range = [&](double lo, double hi, double origin, int count) {
+    const int a = std::max(0, static_cast<int>(std::floor((lo - origin) / g.resolution)));
+    const int b = std::min(count - 1, static_cast<int>(std::ceil((hi - origin) / g.resolution)));
+    return std::pair<int, int>{a, b};
+  };
+  const double reach = std::max(r_in, r_cut);  // TEB looks at every obstacle
+  const auto [i0, i1] = cell_range(px - reach, px + reach, g.origin_x, g.nx);
+  const auto [j0, j1] = cell_range(py - reach, py + reach, g.origin_y, g.ny);
+  const double hx = std::cos(pose[2]), hy = std::sin(pose[2]);
+  double left_d = std::numeric_limits<double>::infinity(), right_d = left_d;
+  Eigen::Vector2d left, right;
+  for (int j = j0; j <= j1; ++j) {
+    for (int i = i0; i <= i1; ++i) {
+      if (!map.obstacle_cell(i, j)) continue;
+      const double ox = g.x_of(i), oy = g.y_of(j);
+      const double d = std::hypot(px - ox, py - oy);
+      if (d < r_in) {  // forced inclusion
+        out.emplace_back(ox, oy);
+        continue;
+      }
+      if (d > r_cut) continue;
+      if (hx * (oy - py) - hy * (ox - px) > 0.0) {  // left of the heading
+        if (d < left_d) left_d = d, left = {ox, oy};
+      } else if (d < right_d) {  // right, or on the heading line (as TEB)
+        right_d = d, right = {ox, oy};
+      }
+    }
+  }
+  if (std::isfinite(left_d)) out.push_back(left);
+  if (std::isfinite(right_d)) out.push_back(right);
+  return out;
+}
+
+void TebCore::add_obstacle_terms(TermSink& sink, const TerrainMap& map, std::size_t k, double w_obs) {
+  namespace ta = teb_terms::analytic;
+  const TebConfig& c = cfg_;
+  const double eps = c.penalty_epsilon, sw = std::sqrt(w_obs);
+  // As TEB (op.cpp AddEdgesObstacles): the inflated form only beyond min_obstacle_dist.
+  const bool inflated = c.w_inflation > 0.0 && c.inflation_dist > c.min_obstacle_dist;
+  const double sw_infl = std::sqrt(c.w_inflation);
+  for (const Eigen::Vector2d& o : associated_obstacles(map, band_.poses[k])) {
+    if (inflated)
+      sink.add(new ta::InflatedObstacleCost({sw, o.x(), o.y(), c.min_obstacle_dist, eps, sw_infl, c.inflation_dist}),
+               {band_.poses[k].data()});
+    else
+      sink.add(new ta::ObstacleCost({sw, o.x(), o.y(), c.min_obstacle_dist, eps}), {band_.poses[k].data()});
+  }
+}
+
+bool TebCore::feasible(const PlanningProblem& pb, int look_ahead) const {
+  if (look_ahead <= 0) return true;
+  if (band_.size() == 0) return false;
+  const TerrainMap& map = *pb.map;
+  const GridGeometry& g = map.geometry();
+  const double r = cfg_.feasibility_radius;
+  // A point is free when it is on the map and no obstacle sample centre is closer than r.
+  const auto free_at = [&](double x, double y) {
+    if (!map.contains(x, y)) return false;
+    const int i0 = std::max(0, static_cast<int>(std::floor((x - r - g.origin_x) / g.resolution)));
+    const int i1 = std::min(g.nx - 1, static_cast<int>(std::ceil((x + r - g.origin_x) / g.resolution)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((y - r - g.origin_y) / g.resolution)));
+    const int j1 = std::min(g.ny - 1, static_cast<int>(std::ceil((y + r - g.origin_y) / g.resolution)));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i)
+        if (map.obstacle_cell(i, j) && std::hypot(x - g.x_of(i), y - g.y_of(j)) < r) return false;
+    return true;
+  };
+  const std::size_t last = std::min(static_cast<std::size_t>(look_ahead), band_.size() - 1);
+  for (std::size_t k = 0; k <= last; ++k) {
+    const auto& p = band_.poses[k];
+    if (!free_at(p[0], p[1])) return false;
+    if (k == last) break;
+    // As TEB: extra points where consecutive poses are further apart than the inscribed
+    // radius (its angular criterion, pi by default, never applies to a circle).
+    const auto& q = band_.poses[k + 1];
+    const double d = std::hypot(q[0] - p[0], q[1] - p[1]);
+    if (d <= r) continue;
+    const int extra = static_cast<int>(std::ceil(d / r)) - 1;
+    for (int s = 1; s <= extra; ++s) {
+      const double f = static_cast<double>(s) / (extra + 1);
+      if (!free_at(p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1]))) return false;
+    }
+  }
+  return true;
 }
 
 TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, TebTermHook* hook) {
@@ -345,7 +556,7 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
 
     // The band's parameter blocks; the start pose is held, the goal pose held or (free
     // goal heading) only its position.
-    const std::unique_ptr<BandSolver> solver = make_band_solver(c.solver);
+    const std::unique_ptr<BandSolver> solver = make_band_solver(c.solver, c.lm_step_rule);
     solver->add_band(band_, kMinDt);
     solver->hold_pose(band_.poses[0].data());
     if (goal_yaw_fixed) solver->hold_pose(band_.poses[n - 1].data());
@@ -356,40 +567,36 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
     segments.resize(n - 1);
     const auto seg = [&](std::size_t k) { return ta::SegmentSource{&segments, k}; };
     const double sw_t = std::sqrt(c.w_time);
+    const bool smooth = c.velocity_sign == TebVelocitySign::kSmooth;
     for (std::size_t k = 0; k + 1 < n; ++k) {
       sink.add(new ta::TimeCost({sw_t}), {&band_.dt[k]});
       sink.add(new ta::KinematicsCost({std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}),
                {band_.poses[k].data(), band_.poses[k + 1].data()});
       sink.add(
           new ta::VelocityCost(
-              {std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max, c.v_max_backwards, c.omega_max, eps}, seg(k)),
+              {std::sqrt(c.w_velocity), std::sqrt(c.w_omega), c.v_max, c.v_max_backwards, c.omega_max, eps, smooth},
+              seg(k)),
           {band_.poses[k].data(), band_.poses[k + 1].data(), &band_.dt[k]});
     }
     const double sw_a = std::sqrt(c.w_acceleration), sw_al = std::sqrt(c.w_alpha);
     for (std::size_t k = 0; k + 2 < n; ++k) {
-      sink.add(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps}, seg(k)),
+      sink.add(new ta::AccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, smooth}, seg(k)),
                {band_.poses[k].data(), band_.poses[k + 1].data(), band_.poses[k + 2].data(), &band_.dt[k],
                 &band_.dt[k + 1]});
     }
     // The robot's measured velocity at the start, standstill at the goal.
     sink.add(new ta::BoundaryAccelerationCost(
-                 {sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true}, seg(0)),
+                 {sw_a, sw_al, c.a_max, c.alpha_max, eps, pb.state.v, pb.state.omega, true, smooth}, seg(0)),
              {band_.poses[0].data(), band_.poses[1].data(), &band_.dt[0]});
-    sink.add(new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false}, seg(n - 2)),
+    sink.add(new ta::BoundaryAccelerationCost({sw_a, sw_al, c.a_max, c.alpha_max, eps, 0.0, 0.0, false, smooth},
+                                              seg(n - 2)),
              {band_.poses[n - 2].data(), band_.poses[n - 1].data(), &band_.dt[n - 2]});
 
-    // Obstacles: the nearest obstacle sample of each free pose, held fixed during LM.
+    // Obstacles: the samples obstacle_association links to each free pose, held fixed
+    // during LM.
     const double w_obs = c.w_obstacle * std::pow(c.w_obstacle_growth, outer);
-    if (w_obs > 0.0 && pb.map->obstacle_count() > 0) {
-      for (std::size_t k = 1; k + 1 < n; ++k) {
-        Eigen::Vector2d o;
-        if (!pb.map->nearest_obstacle(band_.poses[k][0], band_.poses[k][1], &o)) continue;
-        const double d = std::hypot(band_.poses[k][0] - o.x(), band_.poses[k][1] - o.y());
-        if (d > 2.0 * (c.min_obstacle_dist + eps) + 0.5) continue;
-        sink.add(new ta::ObstacleCost({std::sqrt(w_obs), o.x(), o.y(), c.min_obstacle_dist, eps}),
-                 {band_.poses[k].data()});
-      }
-    }
+    if (w_obs > 0.0 && pb.map->obstacle_count() > 0)
+      for (std::size_t k = 1; k + 1 < n; ++k) add_obstacle_terms(sink, *pb.map, k, w_obs);
     // Via points: each attracts the nearest free pose, associated in path order.
     if (c.w_via > 0.0 && n > 2) {
       std::size_t from = 1;

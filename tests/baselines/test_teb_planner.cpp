@@ -402,11 +402,14 @@ TEST(TebPlanner, CapsPaperFormWithoutTheCapsizingTermIsTeb) {
     EXPECT_EQ(a.trajectory.dt, b.trajectory.dt);
     pb.state.pose = a.trajectory.at_time(0.5);  // warm starts too
   }
-  // With the capsizing term back the bands differ (the plane is tilted 0.2 rad, within
-  // CAP's reach only where f_theta acts; a check that the comparison can fail).
+  // With the capsizing term back the bands differ (a check that the comparison can
+  // fail). The plane is tilted 0.2 rad (11.5 deg); a reserve of 0.45 rad brings the
+  // contact rectangle's pitch limit, atan(0.249 / 0.35) = 35.4 deg, down to 9.6 deg, so
+  // f_theta acts on the plane itself and not only beside the trunks (where TEB's
+  // obstacle and inflation terms keep the band away).
   CapConfig with = CapConfig::preset("paper");
   with.teb.via_spacing = 0.0;
-  with.tip_margin = 0.4;
+  with.tip_margin = 0.45;
   CapPlanner cap2(RobotModel{}, with);
   TebPlanner teb2;
   pb.state.pose = {0.0, 0.0, 0.0};

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -152,6 +153,85 @@ struct NanTerm {
     return true;
   }
 };
+
+// r = x - 1: one Gauss-Newton-like step per iteration under g2o's rule.
+struct Line {
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = p[0] - T(1.0);
+    return true;
+  }
+};
+
+TEST(BandLmG2oRule, FirstStepsOfALinearProblemByHand) {
+  // H = 1, g = x - 1 = 2 at x = 3: lambda_0 = 1e-5 * 1, step -2 / (1 + 1e-5).
+  std::array<double, 1> p = {3.0};
+  BandLm lm;
+  lm.add_block(p.data(), 1);
+  lm.add(new ceres::AutoDiffCostFunction<Line, 1, 1>(new Line), {p.data()});
+  BandLmOptions o;
+  o.step_rule = LmStepRule::kG2o;
+  o.max_iterations = 1;
+  const BandLmSummary s1 = lm.solve(o);
+  EXPECT_TRUE(s1.ok);
+  const double l0 = 1e-5, s = -2.0 / (1.0 + l0), x1 = 3.0 + s;
+  EXPECT_NEAR(p[0], x1, 1e-15);
+  EXPECT_EQ(s1.iterations, 1);
+  EXPECT_EQ(s1.trials, 1);
+  // rho = (chi2 - chi2') / (s (lambda s - g) + 1e-3) = (4 - (x1 - 1)^2) / (4.00004.. + 1e-3),
+  // just below 1: 1 - (2 rho - 1)^3 is tiny, so lambda shrinks by the floor 1/3.
+  const double rho1 = (4.0 - (x1 - 1.0) * (x1 - 1.0)) / (s * (l0 * s - 2.0) + 1e-3);
+  ASSERT_GT(rho1, 0.99);
+  EXPECT_NEAR(s1.lambda, l0 / 3.0, 1e-20);
+  EXPECT_NEAR(s1.final_cost, 0.5 * (x1 - 1.0) * (x1 - 1.0), 1e-20);
+  // Two iterations from 3 again: the second step's model decrease (~4e-10) is dwarfed
+  // by g2o's +1e-3, rho ~ 4e-7, 1 - (2 rho - 1)^3 ~ 2: capped at 2/3.
+  p = {3.0};
+  o.max_iterations = 2;
+  const BandLmSummary s2 = lm.solve(o);
+  const double e1 = x1 - 1.0, l1 = l0 / 3.0, t = -e1 / (1.0 + l1), x2 = x1 + t;
+  const double rho2 = (e1 * e1 - (x2 - 1.0) * (x2 - 1.0)) / (t * (l1 * t - e1) + 1e-3);
+  ASSERT_LT(rho2, 1e-6);
+  ASSERT_GT(1.0 - std::pow(2.0 * rho2 - 1.0, 3), 2.0 / 3.0);
+  EXPECT_EQ(s2.iterations, 2);
+  EXPECT_NEAR(p[0], x2, 1e-15);
+  EXPECT_NEAR(s2.lambda, l1 * 2.0 / 3.0, 1e-20);
+}
+
+// r = sin(x) from x = 1.2: the nearly Gauss-Newton step -tan(1.2) = -2.57 overshoots to
+// x = -1.37, where |sin| is larger; g2o's rule rejects, lambda *= 2, 4, 8, 16 (nu
+// doubling), and the sixth step (lambda_0 * 2^15) is accepted, all in one iteration.
+struct Sine {
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    using std::sin;
+    r[0] = sin(p[0]);
+    return true;
+  }
+};
+
+TEST(BandLmG2oRule, RejectedStepsAreRetriedWithinOneIteration) {
+  std::array<double, 1> p = {1.2};
+  BandLm lm;
+  lm.add_block(p.data(), 1);
+  lm.add(new ceres::AutoDiffCostFunction<Sine, 1, 1>(new Sine), {p.data()});
+  BandLmOptions o;
+  o.step_rule = LmStepRule::kG2o;
+  o.max_iterations = 1;
+  const BandLmSummary s = lm.solve(o);
+  EXPECT_TRUE(s.ok);
+  EXPECT_EQ(s.iterations, 1);  // one accepted step ...
+  EXPECT_EQ(s.trials, 6);      // ... after five rejected ones
+  const double J = std::cos(1.2), r = std::sin(1.2), H = J * J, g = J * r;
+  const double lam6 = 1e-5 * H * 32768.0;  // 2 * 4 * 8 * 16 * 32
+  const double step = -g / (H + lam6), x = 1.2 + step;
+  EXPECT_NEAR(p[0], x, 1e-12);
+  const double rho = (r * r - std::sin(x) * std::sin(x)) / (step * (lam6 * step - g) + 1e-3);
+  ASSERT_GT(rho, 0.0);
+  const double factor = std::max(1.0 / 3.0, std::min(2.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)));
+  EXPECT_NEAR(s.lambda, lam6 * factor, 1e-12 * lam6);
+  EXPECT_LT(std::sin(p[0]) * std::sin(p[0]), r * r);
+}
 
 TEST(BandLm, NonFiniteCostIsReportedNotPropagated) {
   double x = 1.0;

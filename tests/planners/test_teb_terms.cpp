@@ -173,6 +173,45 @@ TEST(TebTermGradients, Obstacle) {
   check<tt::ObstacleTerm, 1, 3>({7.07, 1.0, 0.5, 0.5, 0.05}, {{1.2, 0.8, 0.4}});
 }
 
+TEST(TebTermGradients, InflatedObstacle) {
+  // d = 0.5: both hinges active (0.55 and 0.6).
+  check<tt::InflatedObstacleTerm, 2, 3>({7.07, 1.0, 0.5, 0.5, 0.05, 0.316, 0.6}, {{1.3, 0.9, 0.4}});
+}
+
+// TEB's smooth sign: fast_sigmoid(100 proj) = 100 proj / (1 + |100 proj|).
+TEST(TebSmoothSign, ValuesAndTheSegmentVelocity) {
+  EXPECT_DOUBLE_EQ(tt::smooth_sign(0.01), 0.5);
+  EXPECT_DOUBLE_EQ(tt::smooth_sign(-0.03), -0.75);
+  EXPECT_DOUBLE_EQ(tt::smooth_sign(0.0), 0.0);
+  // 5 mm forward along the heading in 0.5 s: |v| = 0.01 m/s, times 0.5 / 1.5.
+  const double a[3] = {1.0, 2.0, 0.0}, b[3] = {1.005, 2.0, 0.3}, dt[1] = {0.5};
+  double v = 0, w = 0;
+  tt::segment_velocity(a, b, dt, &v, &w, true);
+  EXPECT_NEAR(v, std::sqrt(0.005 * 0.005 + 1e-12) / 0.5 / 3.0, 1e-15);
+  EXPECT_NEAR(w, 0.6, 1e-15);
+  tt::segment_velocity(a, b, dt, &v, &w, false);  // the hard sign: the full speed
+  EXPECT_NEAR(v, std::sqrt(0.005 * 0.005 + 1e-12) / 0.5, 1e-15);
+  // Backwards 5 mm: the mirror value.
+  const double c[3] = {0.995, 2.0, 0.0};
+  tt::segment_velocity(a, c, dt, &v, &w, true);
+  EXPECT_NEAR(v, -std::sqrt(0.005 * 0.005 + 1e-12) / 0.5 / 3.0, 1e-15);
+}
+
+TEST(TebTermGradients, SmoothSignVelocityAndAccelerations) {
+  // Short segments (|100 proj| about 0.3-2), where the sigmoid's slope and its yaw
+  // dependence matter; tight bounds so the hinges are active.
+  tt::VelocityTerm v{3.16, 1.0, 0.002, 0.002, 0.01, 0.0005};
+  v.smooth_sign = true;
+  check<tt::VelocityTerm, 2, 3, 3, 1>(v, {{0.0, 0.0, 0.2}, {0.004, -0.003, 0.5}, {0.3}});
+  check<tt::VelocityTerm, 2, 3, 3, 1>(v, {{0.0, 0.0, 0.2}, {-0.01, 0.004, 0.1}, {0.25}});
+  tt::AccelerationTerm ac{3.16, 1.0, 0.005, 0.01, 0.0005};
+  ac.smooth_sign = true;
+  check<tt::AccelerationTerm, 2, 3, 3, 3, 1, 1>(ac, {{0, 0, 0.1}, {0.004, 0.001, 0.2}, {0.02, 0.003, 0.4}, {0.3}, {0.28}});
+  tt::BoundaryAccelerationTerm ba{3.16, 1.0, 0.005, 0.01, 0.0005, 0.001, 0.0, true};
+  ba.smooth_sign = true;
+  check<tt::BoundaryAccelerationTerm, 2, 3, 3, 1>(ba, {{0, 0, 0.1}, {0.006, 0.002, 0.3}, {0.3}});
+}
+
 TEST(TebTermGradients, ViaPoint) { check<tt::ViaPointTerm, 2, 3>({1.0, 2.0, -1.0}, {{1.5, -0.7, 0.1}}); }
 
 TEST(TebTermGradients, Capsize) {
@@ -204,7 +243,28 @@ TEST(TebAnalyticJacobians, AtTheAutodiffCheckPoints) {
               0.0);
   EXPECT_GT((check_analytic<tt::ObstacleTerm, ta::ObstacleCost, 1, 3>({7.07, 1.0, 0.5, 0.5, 0.05}, {{1.2, 0.8, 0.4}})),
             0.0);
+  EXPECT_GT((check_analytic<tt::InflatedObstacleTerm, ta::InflatedObstacleCost, 2, 3>(
+                {7.07, 1.0, 0.5, 0.5, 0.05, 0.316, 0.6}, {{1.3, 0.9, 0.4}})),
+            0.0);
   EXPECT_GT((check_analytic<tt::ViaPointTerm, ta::ViaPointCost, 2, 3>({1.0, 2.0, -1.0}, {{1.5, -0.7, 0.1}})), 0.0);
+  // The smooth sign (the yaw of the first pose now moves v).
+  tt::VelocityTerm vs{3.16, 1.0, 0.002, 0.002, 0.01, 0.0005};
+  vs.smooth_sign = true;
+  EXPECT_GT((check_analytic<tt::VelocityTerm, ta::VelocityCost, 2, 3, 3, 1>(
+                vs, {{0.0, 0.0, 0.2}, {0.004, -0.003, 0.5}, {0.3}})),
+            0.0);
+  tt::AccelerationTerm as{3.16, 1.0, 0.005, 0.01, 0.0005};
+  as.smooth_sign = true;
+  EXPECT_GT((check_analytic<tt::AccelerationTerm, ta::AccelerationCost, 2, 3, 3, 3, 1, 1>(
+                as, {{0, 0, 0.1}, {0.004, 0.001, 0.2}, {0.02, 0.003, 0.4}, {0.3}, {0.28}})),
+            0.0);
+  for (bool from : {true, false}) {
+    tt::BoundaryAccelerationTerm bs{3.16, 1.0, 0.005, 0.01, 0.0005, from ? 0.001 : 0.0, 0.0, from};
+    bs.smooth_sign = true;
+    EXPECT_GT((check_analytic<tt::BoundaryAccelerationTerm, ta::BoundaryAccelerationCost, 2, 3, 3, 1>(
+                  bs, {{0, 0, 0.1}, {0.006, 0.002, 0.3}, {0.3}})),
+              0.0);
+  }
   EXPECT_GT((check_analytic<capbench::CapsizeTerm, capbench::CapsizeCost, 2, 3>({10.0, 1.2, 0.0}, {{0.0, 0.0, 0.3}})), 0.0);
   EXPECT_GT((check_analytic<capbench::CapsizeTerm, capbench::CapsizeCost, 2, 3>({10.0, 3.0, 10.0}, {{0.0, 0.0, -3.0}})), 0.0);
 }
@@ -228,6 +288,20 @@ TEST(TebAnalyticJacobians, AtSeededRandomPoints) {
     check_analytic<tt::BoundaryAccelerationTerm, ta::BoundaryAccelerationCost, 2, 3, 3, 1>(ba, {a, b, {dt1}});
     const tt::ObstacleTerm ob{7.07, g(-0.3, 0.3), g(-0.3, 0.3), 0.5, 0.05};
     const double so = check_analytic<tt::ObstacleTerm, ta::ObstacleCost, 1, 3>(ob, {a});
+    check_analytic<tt::InflatedObstacleTerm, ta::InflatedObstacleCost, 2, 3>(
+        {7.07, ob.ox, ob.oy, 0.5, 0.05, 0.316, 0.6}, {a});
+    // The smooth sign at a short segment from a (random direction, up to 3 cm).
+    const std::vector<double> bs{a[0] + g(-0.03, 0.03), a[1] + g(-0.03, 0.03), g(-3.1, 3.1)};
+    const std::vector<double> cs{bs[0] + g(-0.03, 0.03), bs[1] + g(-0.03, 0.03), g(-3.1, 3.1)};
+    tt::VelocityTerm vsm{3.16, 1.0, 1e-6, 1e-6, 1.0, 1e-7};
+    vsm.smooth_sign = true;
+    check_analytic<tt::VelocityTerm, ta::VelocityCost, 2, 3, 3, 1>(vsm, {a, bs, {dt1}});
+    tt::AccelerationTerm asm_{3.16, 1.0, 1e-6, 1.0, 1e-7};
+    asm_.smooth_sign = true;
+    check_analytic<tt::AccelerationTerm, ta::AccelerationCost, 2, 3, 3, 3, 1, 1>(asm_, {a, bs, cs, {dt1}, {dt2}});
+    tt::BoundaryAccelerationTerm bsm{3.16, 1.0, 1e-6, 1.0, 1e-7, g(-0.05, 0.05), g(-1, 1), it % 2 == 0};
+    bsm.smooth_sign = true;
+    check_analytic<tt::BoundaryAccelerationTerm, ta::BoundaryAccelerationCost, 2, 3, 3, 1>(bsm, {a, bs, {dt1}});
     check_analytic<tt::ViaPointTerm, ta::ViaPointCost, 2, 3>({1.0, g(-1, 1), g(-1, 1)}, {a});
     check_analytic<capbench::CapsizeTerm, capbench::CapsizeCost, 2, 3>({10.0, g(-3.1, 3.1), it % 3 == 0 ? 10.0 : 0.0}, {a});
     check_analytic<tt::TimeTerm, ta::TimeCost, 1, 1>({g(0.5, 2.0)}, {{dt1}});

@@ -16,6 +16,17 @@
 // It is not a copy of Ceres' code, and plans differ from Ceres' at rounding level
 // (which the closed loop amplifies), not in kind (results/NOTES.md).
 //
+// step_rule = kG2o instead takes the step rule of g2o's OptimizationAlgorithmLevenberg
+// (teb_local_planner's solver): lambda_0 = tau * max diag(J^T J) (tau 1e-5) at the start
+// of solve(); the step (J^T J + lambda I) delta = -J^T r, no line search; the gain ratio
+// rho = (chi2 - chi2_new) / (delta . (lambda delta - J^T r) + 1e-3) with chi2 = 2 cost
+// (g2o's sum e^T Omega e); rho > 0 accepts and sets lambda *= max(1/3, min(2/3,
+// 1 - (2 rho - 1)^3)), nu = 2; otherwise lambda *= nu, nu *= 2, and the iteration tries
+// again, up to `g2o_max_trials` steps. So `max_iterations` counts iterations that each end
+// in an accepted step (or give up); an iteration that used all its trials, or whose
+// rho is exactly 0, ends the solve, and there are no tolerances. The time gaps' lower
+// bounds (g2o has none) are kept by projecting the step.
+//
 // Terms are ceres::CostFunction objects (the same analytic, AutoDiff and NumericDiff
 // terms Ceres gets); parameters are evaluated in place, where the caller keeps them.
 // CAP's default solver (cap.solver = band_lm); the TEB and Uneven-like baselines keep
@@ -41,7 +52,11 @@ class TermSink {
   virtual void add(ceres::CostFunction* cost, std::initializer_list<double*> blocks) = 0;
 };
 
+// Which LM step rule BandLm::solve follows (see the header comment).
+enum class LmStepRule { kCeres, kG2o };
+
 struct BandLmOptions {
+  LmStepRule step_rule = LmStepRule::kCeres;
   int max_iterations = 5;               // iterations, successful or not (Ceres' max_num_iterations)
   double initial_radius = 1e4;          // trust region radius: damping D / radius (Ceres' default)
   double min_relative_decrease = 1e-3;  // rho above this accepts a step
@@ -51,12 +66,17 @@ struct BandLmOptions {
   // there instead of evaluating again: the same numbers, one evaluation fewer per
   // accepted step. false evaluates again (kept so that a test can compare the two).
   bool reuse_search_jacobians = true;
+  // kG2o only (the Ceres-rule fields above, but max_iterations, do not apply to it).
+  double g2o_tau = 1e-5;     // lambda_0 = tau * max diag(J^T J)
+  int g2o_max_trials = 10;   // steps tried per iteration (g2o's maxTrialsAfterFailure)
 };
 
 struct BandLmSummary {
   int iterations = 0;   // accepted steps
   int evaluations = 0;  // cost evaluations, with or without Jacobians
   double initial_cost = 0.0, final_cost = 0.0;
+  double lambda = 0.0;  // kG2o: the damping at the end (after the last update of it)
+  int trials = 0;       // kG2o: steps tried, accepted or not
   // False when the cost or a Jacobian at an accepted point was not finite (or a cost
   // function failed there): the parameters are then not to be trusted.
   bool ok = true;
@@ -111,6 +131,8 @@ class BandLm final : public TermSink {
   void read_x(Eigen::VectorXd* x) const;
   void write_x(const Eigen::VectorXd& x);
   double model_decrease(const Eigen::VectorXd& step) const;  // -(g.s + s.H.s / 2)
+  // solve() with step_rule kG2o, after the first evaluation (H, g and `cost` at x_).
+  void solve_g2o(const BandLmOptions& o, double cost, BandLmSummary* sum);
   std::size_t slot(int row, int col) const {                 // row >= col
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(bw_ + 1) +
            static_cast<std::size_t>(col - row + bw_);

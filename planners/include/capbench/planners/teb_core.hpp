@@ -7,12 +7,14 @@
 // weighted squared penalty (soft constraint): total time, non-holonomic kinematics
 // (the segment direction bisects the two headings), forward drive, linear and angular
 // velocity and acceleration limits as hinge penalties with margin epsilon, clearance
-// from the map's obstacle cells, and attraction to via points of a global path. Each
+// from the map's obstacle samples (TEB's association and inflation buffer by default),
+// and attraction to via points of a global path. Each
 // outer iteration resizes the band (dt_ref with hysteresis), re-associates obstacles
 // and via points with poses (they are held constant while LM runs, as in TEB), lets
 // the hook refresh its per-pose data, builds the problem once through BandSolver (the
 // band, the held poses, every term) and lets the chosen solver run `inner_iterations`
 // LM steps on it.
+#include <Eigen/Core>
 #include <array>
 #include <memory>
 #include <string>
@@ -33,12 +35,38 @@ class YamlReader;
 enum class TebSolver { kCeres, kBandLm };
 const std::vector<std::pair<TebSolver, std::string>>& teb_solver_names();
 
+// Which obstacle samples get a clearance term at a free pose. kNearest: the single
+// nearest sample within 2 (min_obstacle_dist + epsilon) + 0.5 m (capbench's earlier
+// rule). kTeb: teb_local_planner's AddEdgesObstacles: every sample closer than
+// obstacle_inclusion_factor * min_obstacle_dist, and of the others within
+// obstacle_cutoff_factor * min_obstacle_dist the nearest left and the nearest right of
+// the pose's heading.
+enum class TebObstacleAssociation { kNearest, kTeb };
+const std::vector<std::pair<TebObstacleAssociation, std::string>>& teb_obstacle_association_names();
+
+// The direction sign of a segment's velocity (teb_terms.hpp segment_velocity): kHard,
+// the sign of the projection on the heading; kSmooth, TEB's fast_sigmoid(100 proj).
+enum class TebVelocitySign { kHard, kSmooth };
+const std::vector<std::pair<TebVelocitySign, std::string>>& teb_velocity_sign_names();
+
+// One pass of resize(): kCapbench, the earlier loop (no recheck of a changed gap, the
+// last gap keeps its surplus); kTeb, TimedElasticBand::autoResize's loop body (a split
+// or merged gap is checked again at once, the last gap's surplus over dt_ref dropped).
+enum class TebResizeRule { kCapbench, kTeb };
+const std::vector<std::pair<TebResizeRule, std::string>>& teb_resize_rule_names();
+
+const std::vector<std::pair<LmStepRule, std::string>>& lm_step_rule_names();
+
 struct TebConfig {
   // Band resizing [s]: split gaps above 2*dt_ref, merge gaps below dt_ref - hysteresis.
   double dt_ref = 0.3;
   double dt_hysteresis = 0.1;
   int min_poses = 3;
   int max_poses = 200;
+  // Passes of resize() until nothing changes (teb_local_planner: 1, fast_mode), and the
+  // rule of one pass.
+  int resize_passes = 100;
+  TebResizeRule resize_rule = TebResizeRule::kCapbench;
   int outer_iterations = 4;  // resize + re-associate, then LM
   int inner_iterations = 5;  // LM iterations per outer iteration
   // Limits (the paper's v_max and a_max) [m/s, m/s^2, rad/s, rad/s^2].
@@ -53,6 +81,15 @@ struct TebConfig {
   // Clearance [m] from the robot centre to the nearest obstacle sample centre: the
   // Scout's half width 0.35 m plus a 0.15 m margin.
   double min_obstacle_dist = 0.5;
+  TebObstacleAssociation obstacle_association = TebObstacleAssociation::kTeb;
+  double obstacle_inclusion_factor = 1.5;  // kTeb: every sample within this x min_obstacle_dist
+  double obstacle_cutoff_factor = 5.0;     // kTeb: no sample beyond this x min_obstacle_dist
+  // TEB's buffer zone (EdgeInflatedObstacle): each obstacle term gets a second residual
+  // sqrt(w_inflation) max(0, inflation_dist - d). As in TEB it is there only when
+  // inflation_dist > min_obstacle_dist (and here also w_inflation > 0).
+  double inflation_dist = 0.6;
+  double w_inflation = 0.1;
+  TebVelocitySign velocity_sign = TebVelocitySign::kHard;
   // Via points are taken from the global path every `via_spacing` [m].
   double via_spacing = 0.5;
   // Weights: TEB's defaults, except velocity and acceleration (TEB: 2 and 1), which
@@ -72,6 +109,15 @@ struct TebConfig {
   // TebConfig's default is Ceres (the TEB and Uneven-like baselines); CAP's is BandLm
   // (cap_teb_defaults() in cap_planner.hpp), for its speed (results/NOTES.md).
   TebSolver solver = TebSolver::kCeres;
+  // BandLm's step rule: Ceres' trust region (default) or g2o's Levenberg (TEB's solver);
+  // g2o needs solver = band_lm.
+  LmStepRule lm_step_rule = LmStepRule::kCeres;
+  // TEB's isTrajectoryFeasible on the first poses after each plan (feasible()): poses
+  // 0..feasibility_check_poses (0: no check; TEB's feasibility_check_no_poses is 5), and
+  // the radius [m] around a pose centre that must hold no obstacle sample (the footprint's
+  // inscribed radius: half the Scout's 0.70 m body width).
+  int feasibility_check_poses = 0;
+  double feasibility_radius = 0.35;
 
   // Every field above, once (settings.hpp); CAP and the TEB baselines list them with
   // their own prefix (cap.dt_ref, teb.dt_ref).
@@ -123,7 +169,7 @@ class BandSolver : public TermSink {
   virtual Result solve(int max_iterations) = 0;
 };
 
-std::unique_ptr<BandSolver> make_band_solver(TebSolver solver);
+std::unique_ptr<BandSolver> make_band_solver(TebSolver solver, LmStepRule step_rule = LmStepRule::kCeres);
 
 struct TebSolveInfo {
   int lm_iterations = 0;
@@ -153,7 +199,25 @@ class TebCore {
   // Band resizing (exposed for tests).
   void resize();
 
+  // TEB's isTrajectoryFeasible on the band: poses 0..min(look_ahead, n - 1), and between
+  // consecutive checked poses ceil(d / feasibility_radius) - 1 evenly spaced points where
+  // they are further apart than feasibility_radius; a point fails when it is off the map
+  // or an obstacle sample centre lies closer than feasibility_radius. look_ahead <= 0
+  // checks nothing (true); an empty band is infeasible. The one-argument form uses
+  // feasibility_check_poses.
+  bool feasible(const PlanningProblem& problem, int look_ahead) const;
+  bool feasible(const PlanningProblem& problem) const { return feasible(problem, cfg_.feasibility_check_poses); }
+
+  // The obstacle sample centres obstacle_association links to a pose, in the order
+  // their terms are added (exposed for tests).
+  std::vector<Eigen::Vector2d> associated_obstacles(const TerrainMap& map, const std::array<double, 3>& pose) const;
+  // The clearance terms of band pose k at obstacle weight w_obs: one per associated
+  // sample, with the inflation residual where it applies (exposed for tests).
+  void add_obstacle_terms(TermSink& sink, const TerrainMap& map, std::size_t k, double w_obs);
+
  private:
+  void resize_teb();
+
   TebConfig cfg_;
   Band band_;
   double last_goal_x_ = 0.0, last_goal_y_ = 0.0;

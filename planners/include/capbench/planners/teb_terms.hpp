@@ -42,17 +42,31 @@ T hinge_below(const T& x, double bound, double eps) {
   return e > T(0) ? e : T(0);
 }
 
-// Signed forward speed and yaw rate of the segment a -> b over dt: |ds| / dt with the
-// sign of the motion along a's heading (TEB's convention).
+// TEB's smooth direction sign of a segment: fast_sigmoid(100 proj) = 100 proj / (1 +
+// |100 proj|) of the projection `proj` [m] of the segment on the first pose's heading
+// (teb_local_planner misc.h fast_sigmoid, edge_velocity.h).
 template <typename T>
-void segment_velocity(const T* a, const T* b, const T* dt, T* v, T* omega) {
+T smooth_sign(const T& proj) {
+  const T x = T(100) * proj;
+  return x / (T(1) + (x < T(0) ? -x : x));
+}
+
+// Signed forward speed and yaw rate of the segment a -> b over dt: |ds| / dt with the
+// sign of the motion along a's heading (TEB's convention). smooth = false: the hard sign
+// (capbench's default); true: |ds| / dt * smooth_sign(proj), as TEB's velocity and
+// acceleration edges weigh it.
+template <typename T>
+void segment_velocity(const T* a, const T* b, const T* dt, T* v, T* omega, bool smooth = false) {
   using std::cos;
   using std::sin;
   using std::sqrt;
   const T dx = b[0] - a[0], dy = b[1] - a[1];
   const T dist = sqrt(dx * dx + dy * dy + T(1e-12));
   const T proj = dx * cos(a[2]) + dy * sin(a[2]);
-  *v = (proj >= T(0) ? dist : -dist) / dt[0];
+  if (smooth)
+    *v = dist / dt[0] * smooth_sign(proj);
+  else
+    *v = (proj >= T(0) ? dist : -dist) / dt[0];
   *omega = wrap(b[2] - a[2]) / dt[0];
 }
 
@@ -85,10 +99,11 @@ struct KinematicsTerm {
 // part of Eq. 19's f_u).
 struct VelocityTerm {
   double sw_v, sw_w, v_max, v_back, w_max, eps;
+  bool smooth_sign = false;  // segment_velocity's sign
   template <typename T>
   bool operator()(const T* a, const T* b, const T* dt, T* r) const {
     T v, w;
-    segment_velocity(a, b, dt, &v, &w);
+    segment_velocity(a, b, dt, &v, &w, smooth_sign);
     residuals(v, w, r);
     return true;
   }
@@ -103,11 +118,12 @@ struct VelocityTerm {
 // bounds, part of Eq. 19's f_u).
 struct AccelerationTerm {
   double sw_a, sw_al, a_max, al_max, eps;
+  bool smooth_sign = false;  // segment_velocity's sign
   template <typename T>
   bool operator()(const T* a, const T* b, const T* c, const T* dt1, const T* dt2, T* r) const {
     T v1, w1, v2, w2;
-    segment_velocity(a, b, dt1, &v1, &w1);
-    segment_velocity(b, c, dt2, &v2, &w2);
+    segment_velocity(a, b, dt1, &v1, &w1, smooth_sign);
+    segment_velocity(b, c, dt2, &v2, &w2, smooth_sign);
     residuals(v1, w1, v2, w2, dt1[0] + dt2[0], r);
     return true;
   }
@@ -124,10 +140,11 @@ struct BoundaryAccelerationTerm {
   double sw_a, sw_al, a_max, al_max, eps;
   double v_fixed, w_fixed;
   bool from_fixed;
+  bool smooth_sign = false;  // segment_velocity's sign
   template <typename T>
   bool operator()(const T* a, const T* b, const T* dt, T* r) const {
     T v, w;
-    segment_velocity(a, b, dt, &v, &w);
+    segment_velocity(a, b, dt, &v, &w, smooth_sign);
     residuals(v, w, dt[0], r);
     return true;
   }
@@ -149,6 +166,23 @@ struct ObstacleTerm {
     using std::sqrt;
     const T dx = p[0] - T(ox), dy = p[1] - T(oy);
     r[0] = T(sw) * hinge_below(sqrt(dx * dx + dy * dy + T(1e-12)), min_dist, eps);
+    return true;
+  }
+};
+
+// ObstacleTerm with TEB's inflation residual (EdgeInflatedObstacle): a second, weakly
+// weighted penalty max(0, inflation_dist - d) with no margin, a buffer zone beyond
+// min_dist. The obstacle weight grows each outer round, the inflation weight does not.
+struct InflatedObstacleTerm {
+  double sw, ox, oy, min_dist, eps;
+  double sw_inflation, inflation_dist;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    using std::sqrt;
+    const T dx = p[0] - T(ox), dy = p[1] - T(oy);
+    const T d = sqrt(dx * dx + dy * dy + T(1e-12));
+    r[0] = T(sw) * hinge_below(d, min_dist, eps);
+    r[1] = T(sw_inflation) * hinge_below(d, inflation_dist, 0.0);
     return true;
   }
 };
@@ -183,18 +217,31 @@ inline double hinge_abs_slope(double x, double bound, double eps) {
 // segment_velocity's v and omega with their partial derivatives.
 struct SegmentVelocity {
   double v = 0, w = 0;
-  double dv_a[2] = {0, 0}, dv_b[2] = {0, 0}, dv_dt = 0;  // dv/d(a.x, a.y), dv/d(b.x, b.y), dv/d dt (dv/d yaw = 0)
+  double dv_a[2] = {0, 0}, dv_b[2] = {0, 0}, dv_dt = 0;  // dv/d(a.x, a.y), dv/d(b.x, b.y), dv/d dt
+  double dv_ayaw = 0;                                    // dv/d a.yaw: 0 with the hard sign
   double dw_ayaw = 0, dw_byaw = 0, dw_dt = 0;            // domega/d a.yaw, d b.yaw, d dt
+  bool smooth = false;                                   // the sign: smooth_sign (true) or hard
   SegmentVelocity() = default;
-  SegmentVelocity(const double* a, const double* b, const double* dt) {
+  SegmentVelocity(const double* a, const double* b, const double* dt, bool smooth_sign = false) : smooth(smooth_sign) {
     // segment_velocity's arithmetic, once, with the derivatives.
     const double dx = b[0] - a[0], dy = b[1] - a[1];
     const double dist = std::sqrt(dx * dx + dy * dy + 1e-12);
-    const double proj = dx * std::cos(a[2]) + dy * std::sin(a[2]);
-    v = (proj >= 0.0 ? dist : -dist) / dt[0];
+    const double ca = std::cos(a[2]), sa = std::sin(a[2]);
+    const double proj = dx * ca + dy * sa;
     w = wrap(b[2] - a[2]) / dt[0];  // atan2(sin, cos), as the functor: plans stay bit-identical
-    const double k = (proj >= 0.0 ? 1.0 : -1.0) / (dist * dt[0]);
-    dv_b[0] = k * dx, dv_b[1] = k * dy;
+    if (!smooth) {
+      v = (proj >= 0.0 ? dist : -dist) / dt[0];
+      const double k = (proj >= 0.0 ? 1.0 : -1.0) / (dist * dt[0]);
+      dv_b[0] = k * dx, dv_b[1] = k * dy;
+    } else {
+      // v = (dist / dt) s(proj), s = smooth_sign, s'(proj) = 100 / (1 + |100 proj|)^2.
+      const double speed = dist / dt[0], x = 100.0 * proj, ax = x < 0.0 ? -x : x;
+      const double s = x / (1.0 + ax), ds = 100.0 / ((1.0 + ax) * (1.0 + ax));
+      v = speed * s;
+      const double k = s / (dist * dt[0]), kp = speed * ds;
+      dv_b[0] = k * dx + kp * ca, dv_b[1] = k * dy + kp * sa;
+      dv_ayaw = kp * (dy * ca - dx * sa);
+    }
     dv_a[0] = -dv_b[0], dv_a[1] = -dv_b[1];
     dv_dt = -v / dt[0];
     dw_byaw = 1.0 / dt[0];
@@ -213,13 +260,14 @@ class SegmentVelocities {
  public:
   void resize(std::size_t segments) { e_.assign(segments, Entry{}); }
   // Segment k, a -> b over dt (pointers into the band's parameters).
-  const SegmentVelocity& at(std::size_t k, const double* a, const double* b, const double* dt) const {
+  const SegmentVelocity& at(std::size_t k, const double* a, const double* b, const double* dt,
+                            bool smooth = false) const {
     Entry& e = e_[k];
     const double key[7] = {a[0], a[1], a[2], b[0], b[1], b[2], dt[0]};
-    bool same = e.valid;
+    bool same = e.valid && e.s.smooth == smooth;
     for (int i = 0; i < 7 && same; ++i) same = key[i] == e.key[i];
     if (!same) {
-      e.s = SegmentVelocity(a, b, dt);
+      e.s = SegmentVelocity(a, b, dt, smooth);
       for (int i = 0; i < 7; ++i) e.key[i] = key[i];
       e.valid = true;
     }
@@ -240,8 +288,9 @@ class SegmentVelocities {
 struct SegmentSource {
   const SegmentVelocities* cache = nullptr;
   std::size_t k = 0;
-  SegmentVelocity get(std::size_t offset, const double* a, const double* b, const double* dt) const {
-    return cache ? cache->at(k + offset, a, b, dt) : SegmentVelocity(a, b, dt);
+  SegmentVelocity get(std::size_t offset, const double* a, const double* b, const double* dt,
+                      bool smooth = false) const {
+    return cache ? cache->at(k + offset, a, b, dt, smooth) : SegmentVelocity(a, b, dt, smooth);
   }
 };
 
@@ -294,14 +343,14 @@ class VelocityCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
  public:
   explicit VelocityCost(const VelocityTerm& f, SegmentSource src = {}) : f_(f), src_(src) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const SegmentVelocity s = src_.get(0, p[0], p[1], p[2]);
+    const SegmentVelocity s = src_.get(0, p[0], p[1], p[2], f_.smooth_sign);
     f_.residuals(s.v, s.w, r);
     if (!J) return true;
     const double gv = f_.sw_v * hinge_abs_slope(s.v, s.v >= 0.0 ? f_.v_max : f_.v_back, f_.eps);
     const double gw = f_.sw_w * hinge_abs_slope(s.w, f_.w_max, f_.eps);
     if (J[0]) {
       double* j = J[0];
-      j[0] = gv * s.dv_a[0], j[1] = gv * s.dv_a[1], j[2] = 0.0;
+      j[0] = gv * s.dv_a[0], j[1] = gv * s.dv_a[1], j[2] = s.smooth ? gv * s.dv_ayaw : 0.0;
       j[3] = 0.0, j[4] = 0.0, j[5] = gw * s.dw_ayaw;
     }
     if (J[1]) {
@@ -323,7 +372,8 @@ class AccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 3, 1, 1>
   // src.k: the segment a -> b (the second is k + 1).
   explicit AccelerationCost(const AccelerationTerm& f, SegmentSource src = {}) : f_(f), src_(src) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const SegmentVelocity s1 = src_.get(0, p[0], p[1], p[3]), s2 = src_.get(1, p[1], p[2], p[4]);
+    const SegmentVelocity s1 = src_.get(0, p[0], p[1], p[3], f_.smooth_sign),
+                          s2 = src_.get(1, p[1], p[2], p[4], f_.smooth_sign);
     const double tsum = p[3][0] + p[4][0];
     f_.residuals(s1.v, s1.w, s2.v, s2.w, tsum, r);
     if (!J) return true;
@@ -334,12 +384,13 @@ class AccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 3, 1, 1>
     const double ka = 2.0 * ga / tsum, kw = 2.0 * gw / tsum;
     if (J[0]) {
       double* j = J[0];
-      j[0] = -ka * s1.dv_a[0], j[1] = -ka * s1.dv_a[1], j[2] = 0.0;
+      j[0] = -ka * s1.dv_a[0], j[1] = -ka * s1.dv_a[1], j[2] = s1.smooth ? -ka * s1.dv_ayaw : 0.0;
       j[3] = 0.0, j[4] = 0.0, j[5] = -kw * s1.dw_ayaw;
     }
     if (J[1]) {
       double* j = J[1];
-      j[0] = ka * (s2.dv_a[0] - s1.dv_b[0]), j[1] = ka * (s2.dv_a[1] - s1.dv_b[1]), j[2] = 0.0;
+      j[0] = ka * (s2.dv_a[0] - s1.dv_b[0]), j[1] = ka * (s2.dv_a[1] - s1.dv_b[1]);
+      j[2] = s2.smooth ? ka * s2.dv_ayaw : 0.0;
       j[3] = 0.0, j[4] = 0.0, j[5] = kw * (s2.dw_ayaw - s1.dw_byaw);
     }
     if (J[2]) {
@@ -361,7 +412,7 @@ class BoundaryAccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 
  public:
   explicit BoundaryAccelerationCost(const BoundaryAccelerationTerm& f, SegmentSource src = {}) : f_(f), src_(src) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    const SegmentVelocity s = src_.get(0, p[0], p[1], p[2]);
+    const SegmentVelocity s = src_.get(0, p[0], p[1], p[2], f_.smooth_sign);
     f_.residuals(s.v, s.w, p[2][0], r);
     if (!J) return true;
     const double dt = p[2][0], sg = f_.from_fixed ? 1.0 : -1.0;
@@ -374,7 +425,7 @@ class BoundaryAccelerationCost final : public ceres::SizedCostFunction<2, 3, 3, 
     const double ka = sg * ga / dt, kw = sg * gw / dt;
     if (J[0]) {
       double* j = J[0];
-      j[0] = ka * s.dv_a[0], j[1] = ka * s.dv_a[1], j[2] = 0.0;
+      j[0] = ka * s.dv_a[0], j[1] = ka * s.dv_a[1], j[2] = s.smooth ? ka * s.dv_ayaw : 0.0;
       j[3] = 0.0, j[4] = 0.0, j[5] = kw * s.dw_ayaw;
     }
     if (J[1]) {
@@ -406,6 +457,26 @@ class ObstacleCost final : public ceres::SizedCostFunction<1, 3> {
 
  private:
   ObstacleTerm f_;
+};
+
+class InflatedObstacleCost final : public ceres::SizedCostFunction<2, 3> {
+ public:
+  explicit InflatedObstacleCost(const InflatedObstacleTerm& f) : f_(f) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    f_(p[0], r);
+    if (!J || !J[0]) return true;
+    const double dx = p[0][0] - f_.ox, dy = p[0][1] - f_.oy;
+    const double dist = std::sqrt(dx * dx + dy * dy + 1e-12);
+    const double g0 = (f_.min_dist + f_.eps) - dist > 0.0 ? -f_.sw / dist : 0.0;
+    const double g1 = f_.inflation_dist - dist > 0.0 ? -f_.sw_inflation / dist : 0.0;
+    double* j = J[0];
+    j[0] = g0 * dx, j[1] = g0 * dy, j[2] = 0.0;
+    j[3] = g1 * dx, j[4] = g1 * dy, j[5] = 0.0;
+    return true;
+  }
+
+ private:
+  InflatedObstacleTerm f_;
 };
 
 class ViaPointCost final : public ceres::SizedCostFunction<2, 3> {
