@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "capbench/baselines/dubins.hpp"
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/safety.hpp"
@@ -361,6 +362,12 @@ const std::vector<std::pair<HeuristicForm, std::string>>& heuristic_form_names()
   return names;
 }
 
+const std::vector<std::pair<AnalyticCurve, std::string>>& analytic_curve_names() {
+  static const std::vector<std::pair<AnalyticCurve, std::string>> names = {
+      {AnalyticCurve::kReedsSheppForward, "reeds_shepp_forward"}, {AnalyticCurve::kDubins, "dubins"}};
+  return names;
+}
+
 HybridAStarConfig HybridAStarConfig::preset(const std::string& name, const std::string& prefix) {
   HybridAStarConfig c;
   if (name == "capbench") return c;
@@ -449,6 +456,9 @@ void HybridAStarConfig::fields(settings::Visitor& v) {
             closed("deg", -180, 180, "goal headings tried by the expansion, relative to the bearing to the goal"));
   v.flag("analytic_allow_reverse", analytic_allow_reverse,
          settings::described("accept Reeds-Shepp curves with reverse segments"));
+  settings::enumeration(v, "analytic_curve", analytic_curve, analytic_curve_names(),
+                        settings::described("curve of the analytic expansion: reeds_shepp_forward (OMPL's, "
+                                            "rejected when it reverses) or dubins (forward only, the original's)"));
   v.number("goal_tolerance_m", goal_tolerance_m, above("m", 0, inf, "a node this close to the goal ends the search"));
   v.integer("max_expansions", max_expansions, closed("", 1, inf, "bound on popped nodes: no_solution when exhausted"));
   v.number("path_spacing_m", path_spacing_m, above("m", 0, inf, "spacing of the returned poses"));
@@ -630,8 +640,14 @@ GlobalPlanResult HybridAStar::plan(const TerrainMap& map, const Pose2& start, do
       const double bearing = std::atan2(goal_y - np.y, goal_x - np.x);
       for (double off : cfg_.analytic_heading_offsets_deg) {
         const Pose2 goal{goal_x, goal_y, wrap_angle(bearing + off * M_PI / 180.0)};
-        ReedsSheppSamples c = rs.sample(np, goal, cfg_.collision_step_m);
-        if (c.reverse_m > 1e-9 && !cfg_.analytic_allow_reverse) continue;
+        ReedsSheppSamples c;
+        if (cfg_.analytic_curve == AnalyticCurve::kDubins) {
+          c.poses = dubins_sample(np, dubins_shortest(np, goal, cfg_.min_turn_radius_m), cfg_.collision_step_m);
+          c.poses.back() = goal;
+        } else {
+          c = rs.sample(np, goal, cfg_.collision_step_m);
+          if (c.reverse_m > 1e-9 && !cfg_.analytic_allow_reverse) continue;
+        }
         bool ok = true;
         double cost = 0.0;
         for (std::size_t q = 1; q < c.poses.size() && ok; ++q) {

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -17,19 +18,44 @@ namespace capbench {
 
 namespace {
 
-// The two terrain hinges of one pose on the continuous PCA map.
+// The two terrain hinges of one pose on the continuous PCA map; with `alm`, the
+// augmented-Lagrangian residuals of cos_min + margin - cos(xi) <= 0 and
+// sigma - (sigma_max - margin) <= 0 instead (the hinges' margins, so that a solution
+// at its bound lies inside the original's).
 struct TerrainHinge {
   const TerrainMap* map;
   TerrainPcaConfig pca;
   double sw, cos_min, cos_margin, sigma_max, sigma_margin;
+  bool alm = false;
+  double rho = 1.0, mu_cos = 0.0, mu_sigma = 0.0;
   bool operator()(const double* p, double* r) const {
     const TerrainSe3 t = terrain_pca(*map, {p[0], p[1], p[2]}, pca);
     if (!t.ok) {
       r[0] = r[1] = 0.0;  // off the local map: nothing known there
       return true;
     }
+    if (alm) {
+      r[0] = std::sqrt(rho) * std::max(0.0, cos_min + cos_margin - t.cos_xi() + mu_cos / rho);
+      r[1] = std::sqrt(rho) * std::max(0.0, t.sigma - (sigma_max - sigma_margin) + mu_sigma / rho);
+      return true;
+    }
     r[0] = sw * std::max(0.0, cos_min + cos_margin - t.cos_xi());
     r[1] = sw * std::max(0.0, t.sigma - (sigma_max - sigma_margin));
+    return true;
+  }
+};
+
+// The original's roughness cost rho_ter * integral of sigma^2 dt (alm_traj_opt), per
+// band segment: residual sqrt(w dt) sigma at the segment's midpoint pose, so that the
+// squared sum is w sum(sigma^2 dt) (the band's 1/2 cost convention, as every term).
+struct RoughnessCostTerm {
+  const TerrainMap* map;
+  TerrainPcaConfig pca;
+  double w;
+  bool operator()(const double* pa, const double* pb, const double* dt, double* r) const {
+    const double yaw = pa[2] + 0.5 * wrap_angle(pb[2] - pa[2]);
+    const TerrainSe3 t = terrain_pca(*map, {0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1]), yaw}, pca);
+    r[0] = t.ok ? std::sqrt(w * std::max(0.0, dt[0])) * t.sigma : 0.0;
     return true;
   }
 };
@@ -58,6 +84,51 @@ ceres::CostFunction* attitude_cost(const TerrainMap& map, const TerrainPcaConfig
   return new ceres::NumericDiffCostFunction<AttitudeFunctor, ceres::CENTRAL, 5, 3>(new AttitudeFunctor{&map, pca});
 }
 
+// The augmented-Lagrangian residual of an inequality g <= 0 with multiplier mu and
+// penalty rho: sqrt(rho) max(0, g + mu / rho), whose cost 1/2 r^2 is the PHR term
+// rho/2 max(0, g + mu/rho)^2 of alm_traj_opt (up to a constant in the parameters).
+template <typename T>
+T alm_residual(const T& g, double rho, double mu) {
+  const T e = g + T(mu / rho);
+  return e > T(0) ? T(std::sqrt(rho)) * e : T(0);
+}
+
+// g = |a_lon / cos(varphi_x) + g sin(phi_x)| - (a_lon_max - eps) at b of a -> b -> c,
+// with the attitude `att` at b (AttitudeFunctor's five numbers).
+template <typename T>
+T longitudinal_g(const T* pa, const T* pb, const T* pc, const T* dt1, const T* dt2, const T* att,
+                 const uneven_terms::DynamicBounds& b, T* ax_out) {
+  namespace tt = teb_terms;
+  T v1, w1, v2, w2;
+  tt::segment_velocity(pa, pb, dt1, &v1, &w1);
+  tt::segment_velocity(pb, pc, dt2, &v2, &w2);
+  const T a_lon = T(2) * (v2 - v1) / (dt1[0] + dt2[0]);
+  const T ax = a_lon * att[0] + T(b.gravity) * att[1];
+  *ax_out = ax;
+  return (ax < T(0) ? -ax : ax) - T(b.a_lon_max - b.eps);
+}
+
+// The midpoint pose of the segment a -> b.
+template <typename T>
+void segment_mid(const T* pa, const T* pb, T* mid) {
+  mid[0] = T(0.5) * (pa[0] + pb[0]);
+  mid[1] = T(0.5) * (pa[1] + pb[1]);
+  mid[2] = pa[2] + T(0.5) * teb_terms::wrap(pb[2] - pa[2]);
+}
+
+// The lateral acceleration ay and the curvature kappa of segment a -> b with the
+// attitude `att` at its midpoint.
+template <typename T>
+void segment_values(const T* pa, const T* pb, const T* dt, const T* att, const uneven_terms::DynamicBounds& b, T* ay,
+                    T* kappa) {
+  using std::sqrt;
+  T v, w;
+  teb_terms::segment_velocity(pa, pb, dt, &v, &w);
+  *ay = v * w * att[2] + T(b.gravity) * att[3];
+  const T wz = w * att[4], vx = v * att[0];
+  *kappa = wz / sqrt(vx * vx + T(b.curvature_delta));
+}
+
 // |a_lon / cos(varphi_x) + g sin(phi_x)| <= a_lon_max at the middle pose of a -> b -> c.
 struct LongitudinalTerm {
   LongitudinalTerm(const TerrainMap& map, const TerrainPcaConfig& pca, const uneven_terms::DynamicBounds& b)
@@ -66,14 +137,12 @@ struct LongitudinalTerm {
   uneven_terms::DynamicBounds bounds;
   template <typename T>
   bool operator()(const T* pa, const T* pb, const T* pc, const T* dt1, const T* dt2, T* r) const {
-    namespace tt = teb_terms;
-    T v1, w1, v2, w2, att[5];
-    tt::segment_velocity(pa, pb, dt1, &v1, &w1);
-    tt::segment_velocity(pb, pc, dt2, &v2, &w2);
+    T att[5], ax;
     attitude(pb, att);
-    const T a_lon = T(2) * (v2 - v1) / (dt1[0] + dt2[0]);
-    const T ax = a_lon * att[0] + T(bounds.gravity) * att[1];
-    r[0] = bounds.gravity_acc ? T(bounds.sw) * tt::hinge_abs(ax, bounds.a_lon_max, bounds.eps) : T(0);
+    const T g = longitudinal_g(pa, pb, pc, dt1, dt2, att, bounds, &ax);
+    if (!bounds.gravity_acc) r[0] = T(0);
+    else if (bounds.alm) r[0] = alm_residual(g, bounds.rho, bounds.mu_lon);
+    else r[0] = T(bounds.sw) * teb_terms::hinge_abs(ax, bounds.a_lon_max, bounds.eps);
     return true;
   }
 };
@@ -89,16 +158,17 @@ struct SegmentTerm {
   template <typename T>
   bool operator()(const T* pa, const T* pb, const T* dt, T* r) const {
     namespace tt = teb_terms;
-    using std::sqrt;
-    T v, w, att[5];
-    tt::segment_velocity(pa, pb, dt, &v, &w);
-    const T mid[3] = {T(0.5) * (pa[0] + pb[0]), T(0.5) * (pa[1] + pb[1]), pa[2] + T(0.5) * tt::wrap(pb[2] - pa[2])};
+    T mid[3], att[5], ay, kappa;
+    segment_mid(pa, pb, mid);
     attitude(mid, att);
-    const T ay = v * w * att[2] + T(bounds.gravity) * att[3];
-    r[0] = bounds.gravity_acc ? T(bounds.sw) * tt::hinge_abs(ay, bounds.a_lat_max, bounds.eps) : T(0);
-    const T wz = w * att[4], vx = v * att[0];
-    const T kappa = wz / sqrt(vx * vx + T(bounds.curvature_delta));
-    r[1] = bounds.curvature ? T(bounds.sw) * tt::hinge_abs(kappa, bounds.curvature_max, bounds.eps) : T(0);
+    segment_values(pa, pb, dt, att, bounds, &ay, &kappa);
+    const auto absT = [](const T& x) { return x < T(0) ? -x : x; };
+    if (!bounds.gravity_acc) r[0] = T(0);
+    else if (bounds.alm) r[0] = alm_residual(absT(ay) - T(bounds.a_lat_max - bounds.eps), bounds.rho, bounds.mu_lat);
+    else r[0] = T(bounds.sw) * tt::hinge_abs(ay, bounds.a_lat_max, bounds.eps);
+    if (!bounds.curvature) r[1] = T(0);
+    else if (bounds.alm) r[1] = alm_residual(absT(kappa) - T(bounds.curvature_max - bounds.eps), bounds.rho, bounds.mu_curv);
+    else r[1] = T(bounds.sw) * tt::hinge_abs(kappa, bounds.curvature_max, bounds.eps);
     return true;
   }
 };
@@ -108,6 +178,7 @@ class UnevenHook final : public TebTermHook {
   UnevenHook(const TerrainMap& map, const UnevenConfig& c) : map_(map), cfg_(c) {}
 
   void prepare(const Band& band) override {
+    if (cfg_.constraint_method == ConstraintMethod::kAlm) update_multipliers(band);
     const std::size_t n = band.size();
     fv_.assign(n, 1.0);
     fw_.assign(n, 1.0);
@@ -127,11 +198,24 @@ class UnevenHook final : public TebTermHook {
     const double eps = c.penalty_epsilon;
     const std::size_t n = band.size();
     const double sw = std::sqrt(cfg_.w_terrain);
+    const bool alm = cfg_.constraint_method == ConstraintMethod::kAlm;
     for (std::size_t k = first; k <= last && k < n; ++k) {
-      sink.add(
-          new LastEvaluation(new ceres::NumericDiffCostFunction<TerrainHinge, ceres::CENTRAL, 2, 3>(new TerrainHinge{
-              &map_, cfg_.pca, sw, cfg_.cos_xi_min, cfg_.cos_xi_margin, cfg_.sigma_max, cfg_.sigma_margin})),
-          {band.poses[k].data()});
+      auto* hinge = new TerrainHinge{&map_, cfg_.pca, sw, cfg_.cos_xi_min, cfg_.cos_xi_margin, cfg_.sigma_max,
+                                     cfg_.sigma_margin};
+      if (alm) {
+        hinge->alm = true;
+        hinge->rho = rho_terrain_;
+        hinge->mu_cos = mu_cos_[k];
+        hinge->mu_sigma = mu_sigma_[k];
+      }
+      sink.add(new LastEvaluation(new ceres::NumericDiffCostFunction<TerrainHinge, ceres::CENTRAL, 2, 3>(hinge)),
+               {band.poses[k].data()});
+    }
+    if (cfg_.w_roughness_cost > 0.0) {
+      for (std::size_t k = 0; k + 1 < n; ++k)
+        sink.add(new LastEvaluation(new ceres::NumericDiffCostFunction<RoughnessCostTerm, ceres::CENTRAL, 1, 3, 3, 1>(
+                     new RoughnessCostTerm{&map_, cfg_.pca, cfg_.w_roughness_cost})),
+                 {band.poses[k].data(), band.poses[k + 1].data(), &band.dt[k]});
     }
     // The core already bounds v, omega, a at the flat-ground limits; where the ground
     // tilts, add the same terms at the corrected (tighter) limits.
@@ -155,6 +239,26 @@ class UnevenHook final : public TebTermHook {
           {band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(), &band.dt[k], &band.dt[k + 1]});
     }
     if (!cfg_.gravity_acc_bounds && !cfg_.curvature_bound) return;
+    uneven_terms::DynamicBounds b = bounds();
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      if (alm) {
+        b.mu_lat = mu_lat_[k];
+        b.mu_curv = mu_curv_[k];
+      }
+      sink.add(new LastEvaluation(uneven_terms::segment_cost(map_, cfg_.pca, b)),
+               {band.poses[k].data(), band.poses[k + 1].data(), &band.dt[k]});
+    }
+    if (!cfg_.gravity_acc_bounds) return;
+    for (std::size_t k = 0; k + 2 < n; ++k) {
+      if (alm) b.mu_lon = mu_lon_[k + 1];
+      sink.add(
+          new LastEvaluation(uneven_terms::longitudinal_cost(map_, cfg_.pca, b)),
+          {band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(), &band.dt[k], &band.dt[k + 1]});
+    }
+  }
+
+ private:
+  uneven_terms::DynamicBounds bounds() const {
     uneven_terms::DynamicBounds b;
     b.sw = std::sqrt(cfg_.w_dynamics);
     b.gravity = cfg_.gravity;
@@ -162,23 +266,89 @@ class UnevenHook final : public TebTermHook {
     b.a_lat_max = cfg_.a_lat_max;
     b.curvature_max = cfg_.curvature_max;
     b.curvature_delta = cfg_.curvature_delta;
-    b.eps = eps;
+    b.eps = cfg_.teb.penalty_epsilon;
     b.gravity_acc = cfg_.gravity_acc_bounds;
     b.curvature = cfg_.curvature_bound;
-    for (std::size_t k = 0; k + 1 < n; ++k)
-      sink.add(new LastEvaluation(uneven_terms::segment_cost(map_, cfg_.pca, b)),
-               {band.poses[k].data(), band.poses[k + 1].data(), &band.dt[k]});
-    if (!cfg_.gravity_acc_bounds) return;
-    for (std::size_t k = 0; k + 2 < n; ++k)
-      sink.add(
-          new LastEvaluation(uneven_terms::longitudinal_cost(map_, cfg_.pca, b)),
-          {band.poses[k].data(), band.poses[k + 1].data(), band.poses[k + 2].data(), &band.dt[k], &band.dt[k + 1]});
+    if (cfg_.constraint_method == ConstraintMethod::kAlm) {
+      b.alm = true;
+      b.rho = rho_dynamics_;
+    }
+    return b;
   }
 
- private:
+  // ALM's dual step (alm_traj_opt.h updateDualVars): mu <- max(0, mu + rho g) for every
+  // constraint, then rho <- min((1 + gamma) rho, beta rho_0). The first call starts at
+  // mu = 0 and rho_0 = the penalty weight of the same term (w_dynamics, w_terrain: the
+  // original's rho 1 acts on constraints it rescales to comparable size first). The core
+  // calls prepare() after resizing the band, so the constraints are evaluated on the
+  // resized solution of the last inner solve, and each new pose takes the multipliers
+  // of the previous band's pose nearest to it.
+  void update_multipliers(const Band& band) {
+    const std::size_t n = band.size();
+    if (!alm_started_) {
+      alm_started_ = true;
+      rho_dynamics_ = cfg_.w_dynamics;
+      rho_terrain_ = cfg_.w_terrain;
+      for (auto* m : {&mu_lon_, &mu_lat_, &mu_curv_, &mu_cos_, &mu_sigma_}) m->assign(n, 0.0);
+      remember(band);
+      return;
+    }
+    std::vector<std::size_t> from(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < old_xy_.size(); ++j) {
+        const double d = std::hypot(band.poses[k][0] - old_xy_[j][0], band.poses[k][1] - old_xy_[j][1]);
+        if (d < best) best = d, from[k] = j;
+      }
+    }
+    const auto remap = [&](std::vector<double>& mu) {
+      std::vector<double> out(n);
+      for (std::size_t k = 0; k < n; ++k) out[k] = mu[from[k]];
+      mu = std::move(out);
+    };
+    for (auto* m : {&mu_lon_, &mu_lat_, &mu_curv_, &mu_cos_, &mu_sigma_}) remap(*m);
+    const auto step = [](double& mu, double rho, double g) { mu = std::max(0.0, mu + rho * g); };
+    const AttitudeFunctor att_of{&map_, cfg_.pca};
+    const uneven_terms::DynamicBounds b = bounds();
+    for (std::size_t k = 0; k < n; ++k) {
+      const double* p = band.poses[k].data();
+      const TerrainSe3 t = terrain_pca(map_, {p[0], p[1], p[2]}, cfg_.pca);
+      if (t.ok) {
+        step(mu_cos_[k], rho_terrain_, cfg_.cos_xi_min + cfg_.cos_xi_margin - t.cos_xi());
+        step(mu_sigma_[k], rho_terrain_, t.sigma - (cfg_.sigma_max - cfg_.sigma_margin));
+      }
+      if (k + 1 < n) {
+        double mid[3], att[5], ay, kappa;
+        segment_mid(p, band.poses[k + 1].data(), mid);
+        att_of(mid, att);
+        segment_values(p, band.poses[k + 1].data(), &band.dt[k], att, b, &ay, &kappa);
+        if (cfg_.gravity_acc_bounds) step(mu_lat_[k], rho_dynamics_, std::abs(ay) - (cfg_.a_lat_max - b.eps));
+        if (cfg_.curvature_bound) step(mu_curv_[k], rho_dynamics_, std::abs(kappa) - (cfg_.curvature_max - b.eps));
+      }
+      if (k >= 1 && k + 1 < n && cfg_.gravity_acc_bounds) {
+        double att[5], ax;
+        att_of(p, att);
+        const double g = longitudinal_g(band.poses[k - 1].data(), p, band.poses[k + 1].data(), &band.dt[k - 1],
+                                        &band.dt[k], att, b, &ax);
+        step(mu_lon_[k], rho_dynamics_, g);
+      }
+    }
+    rho_dynamics_ = std::min((1.0 + cfg_.alm_gamma) * rho_dynamics_, cfg_.alm_beta * cfg_.w_dynamics);
+    rho_terrain_ = std::min((1.0 + cfg_.alm_gamma) * rho_terrain_, cfg_.alm_beta * cfg_.w_terrain);
+    remember(band);
+  }
+  void remember(const Band& band) {
+    old_xy_.clear();
+    for (const auto& p : band.poses) old_xy_.push_back({p[0], p[1]});
+  }
+
   const TerrainMap& map_;
   const UnevenConfig& cfg_;
   std::vector<double> fv_, fw_;
+  bool alm_started_ = false;
+  double rho_dynamics_ = 1.0, rho_terrain_ = 1.0;
+  std::vector<double> mu_lon_, mu_lat_, mu_curv_, mu_cos_, mu_sigma_;  // per pose (segment k: its first pose)
+  std::vector<std::array<double, 2>> old_xy_;
 };
 
 }  // namespace
@@ -194,6 +364,12 @@ ceres::CostFunction* segment_cost(const TerrainMap& map, const TerrainPcaConfig&
 }
 
 }  // namespace uneven_terms
+
+const std::vector<std::pair<ConstraintMethod, std::string>>& constraint_method_names() {
+  static const std::vector<std::pair<ConstraintMethod, std::string>> names = {{ConstraintMethod::kPenalty, "penalty"},
+                                                                              {ConstraintMethod::kAlm, "alm"}};
+  return names;
+}
 
 void UnevenConfig::fields(settings::Visitor& v) {
   using settings::above;
@@ -226,6 +402,15 @@ void UnevenConfig::fields(settings::Visitor& v) {
   v.number("curvature_delta", curvature_delta,
            above("m^2/s^2", 0, inf, "added to the squared speed in the curvature bound: finite at rest"));
   v.number("w_dynamics", w_dynamics, closed("", 0, inf, "weight of the acceleration and curvature hinges"));
+  v.number("w_roughness_cost", w_roughness_cost,
+           closed("1/s", 0, inf, "weight of the roughness cost w * integral of sigma^2 dt (the original's rho_ter: 10)"));
+  settings::enumeration(v, "constraint_method", constraint_method, constraint_method_names(),
+                        settings::described("the original's bounds (acceleration, curvature, tilt, roughness) as "
+                                            "penalty hinges or by an augmented Lagrangian over the outer iterations"));
+  v.number("alm_gamma", alm_gamma,
+           closed("", 0, inf, "constraint_method alm: rho grows by the factor 1 + alm_gamma per outer iteration"));
+  v.number("alm_beta", alm_beta,
+           closed("", 1, inf, "constraint_method alm: rho is capped at alm_beta times its start (the term's weight)"));
   v.number("goal_margin", goal_margin, closed("m", 0, inf, "a goal outside the local map is clamped this far inside"));
   v.number("subgoal_reach_m", subgoal_reach_m,
            above("m", 0, inf, "replan for the next sub-goal this close to a clamped end"));

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "baseline_test_util.hpp"
+#include "capbench/baselines/dubins.hpp"
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/baselines/hybrid_astar.hpp"
 #include "capbench/baselines/terrain_pca.hpp"
@@ -177,12 +178,12 @@ TEST(HybridAStar, ConfigOverridesAndValidation) {
 TEST(HybridAStar, SettingsDeclareEveryFieldAndRoundTrip) {
   HybridAStarConfig c;
   const auto keys = settings::keys(settings::of(c), "");
-  EXPECT_EQ(keys.size(), 37u);
+  EXPECT_EQ(keys.size(), 43u);
   EXPECT_EQ(keys.front(), "preset");  // first, so that the saved keys set in order rebuild the config
   for (const char* k : {"analytic_heading_offsets_deg", "turn_in_place", "analytic_allow_reverse", "collision_step_m",
                         "heuristic_weight", "path_spacing_m", "arc_cost_factor", "roughness_ref_m", "terrain_block",
                         "block_cos_xi_min", "block_sigma_max", "block_headings", "w_sigma_step", "heuristic",
-                        "pca_length_m", "sigma_form"})
+                        "pca_length_m", "sigma_form", "analytic_curve"})
     EXPECT_TRUE(has_key(keys, k)) << k;
   expect_unknown_key([&] { c.set("heading_bin", "36"); }, "hybrid_astar.heading_bin");
   // The list of heading offsets, with or without brackets.
@@ -368,3 +369,30 @@ TEST(HybridAStar, UnevenPresetDrivesRoundRoughGroundItMayCross) {
   EXPECT_LT(max_offset(u), 0.3);
 }
 
+
+// analytic_curve = dubins: a goal 0.6 m behind the start is shot at once along a forward
+// Dubins loop (every pose on arcs of min_turn_radius_m), where the shortest Reeds-Shepp
+// curve reverses and is rejected, so the search has to turn round first.
+TEST(HybridAStar, DubinsShotReachesAGoalBehindWithoutReversing) {
+  const TerrainMap m = make_map(20.0, 0.1, [](double, double) { return 0.0; });
+  HybridAStarConfig u = HybridAStarConfig::preset("uneven");
+  EXPECT_EQ(u.analytic_curve, AnalyticCurve::kReedsSheppForward);  // both presets keep OMPL's
+  HybridAStar rs(RobotSpec{}, u);
+  const GlobalPlanResult a = rs.plan(m, {10.0, 10.0, 0.0}, 9.4, 10.0);
+  ASSERT_EQ(a.status, PlanStatus::kOk) << a.message;
+  EXPECT_GT(rs.last_stats().expansions, 1);
+  u.set("analytic_curve", "dubins");
+  u.validate();
+  EXPECT_EQ(u.analytic_curve, AnalyticCurve::kDubins);
+  HybridAStar du(RobotSpec{}, u);
+  const GlobalPlanResult b = du.plan(m, {10.0, 10.0, 0.0}, 9.4, 10.0);
+  ASSERT_EQ(b.status, PlanStatus::kOk) << b.message;
+  EXPECT_EQ(du.last_stats().expansions, 1);
+  EXPECT_TRUE(du.last_stats().analytic);
+  expect_endpoints(b.path, {10.0, 10.0, 0.0}, 9.4, 10.0, 1e-6);
+  // The same curve as dubins_shortest to the bearing (pi: the goal lies behind).
+  const DubinsPath d = dubins_shortest({10.0, 10.0, 0.0}, {9.4, 10.0, M_PI}, u.min_turn_radius_m);
+  EXPECT_NEAR(b.path.length(), d.length_m(), 0.02);
+  for (const auto& p : b.path.poses) EXPECT_LE(std::hypot(p.x - 10.0, p.y - 10.0), 2.0 * u.min_turn_radius_m + 0.61);
+  EXPECT_THROW(u.set("analytic_curve", "dubin"), InputError);
+}

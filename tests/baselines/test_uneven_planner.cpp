@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <utility>
 #include <array>
 #include <memory>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "capbench/baselines/uneven_planner.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/world.hpp"
+#include "baseline_test_util.hpp"
 #include "local_world.hpp"
 #include "moving_map.hpp"
 #include "settings_check.hpp"
@@ -335,37 +337,58 @@ TEST(UnevenPlanner, FlatWorldWithTreesFeasibleFromItsOwnFrontEnd) {
   }
 }
 
+namespace {
+
+// Inner poses (away from the held ends) of the plan up a 33 deg plane whose gravity-
+// augmented longitudinal acceleration exceeds 5 m/s^2, and how many were checked.
+std::pair<int, int> gravity_violations(const UnevenConfig& c, double* excess = nullptr) {
+  const double p = 33.0 * M_PI / 180.0;
+  const TerrainMap plane = testing::plane_map(p, 0.0, -4, -4, 12, 8);
+  UnevenPlanner up(RobotSpec{}, c);
+  PlanningProblem pb = problem(plane, 5.0, 0.5);
+  pb.state.pose.yaw = std::atan2(0.5, 5.0);
+  const PlanResult r = up.plan(pb);
+  EXPECT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const auto& t = r.trajectory;
+  int bad = 0, all = 0;
+  for (std::size_t k = 3; k + 3 < t.poses.size(); ++k, ++all) {
+    const Pose2& q = t.poses[k];
+    const double v1 = std::hypot(q.x - t.poses[k - 1].x, q.y - t.poses[k - 1].y) / t.dt[k - 1];
+    const double v2 = std::hypot(t.poses[k + 1].x - q.x, t.poses[k + 1].y - q.y) / t.dt[k];
+    const TerrainAttitude a = terrain_pca(plane, q, c.pca).attitude(q.yaw);
+    const double ax = 2.0 * (v2 - v1) / (t.dt[k - 1] + t.dt[k]) * a.inv_cos_varphi_x + 9.81 * a.sin_phi_x;
+    bad += std::abs(ax) > 5.0;
+    if (excess) *excess += std::max(0.0, std::abs(ax) - 5.0);
+  }
+  return {bad, all};
+}
+
+}  // namespace
+
 // On a 33 deg plane, straight up is beyond the gravity bound (9.81 sin(33) = 5.34 >
 // 4.95 with the margin): the default keeps most of the band's inner poses within it
 // (turned off the fall line or braking), the old form none.
 TEST(UnevenPlanner, GravityBoundTurnsTheBandOffTheFallLine) {
-  const double p = 33.0 * M_PI / 180.0;
-  const TerrainMap plane = testing::plane_map(p, 0.0, -4, -4, 12, 8);
-  const auto violations = [&](const UnevenConfig& c) {
-    UnevenPlanner up(RobotSpec{}, c);
-    PlanningProblem pb = problem(plane, 5.0, 0.5);
-    pb.state.pose.yaw = std::atan2(0.5, 5.0);
-    const PlanResult r = up.plan(pb);
-    EXPECT_EQ(r.status, PlanStatus::kOk) << r.message;
-    const auto& t = r.trajectory;
-    int bad = 0, all = 0;
-    for (std::size_t k = 3; k + 3 < t.poses.size(); ++k, ++all) {  // away from the held ends
-      const Pose2& q = t.poses[k];
-      const double v1 = std::hypot(q.x - t.poses[k - 1].x, q.y - t.poses[k - 1].y) / t.dt[k - 1];
-      const double v2 = std::hypot(t.poses[k + 1].x - q.x, t.poses[k + 1].y - q.y) / t.dt[k];
-      const TerrainAttitude a = terrain_pca(plane, q, c.pca).attitude(q.yaw);
-      const double ax = 2.0 * (v2 - v1) / (t.dt[k - 1] + t.dt[k]) * a.inv_cos_varphi_x + 9.81 * a.sin_phi_x;
-      bad += std::abs(ax) > 5.0;
-    }
-    return std::pair<int, int>(bad, all);
-  };
   UnevenConfig old;
   old.gravity_acc_bounds = false;
-  const auto [bad_old, n_old] = violations(old);
-  const auto [bad_new, n_new] = violations(UnevenConfig{});
+  const auto [bad_old, n_old] = gravity_violations(old);
+  const auto [bad_new, n_new] = gravity_violations(UnevenConfig{});
   EXPECT_GT(n_old, 10);
   EXPECT_EQ(bad_old, n_old);  // every inner pose beyond the bound
   EXPECT_LT(2 * bad_new, n_new) << bad_new << " of " << n_new;
+}
+
+// The same climb with constraint_method = alm: the multipliers grow where the bound is
+// violated, so fewer inner poses end beyond it than with the penalty hinge. Measured
+// with the default 4 x 5 LM iterations: penalty 12 of 31, alm 2 of 34.
+TEST(UnevenPlanner, AugmentedLagrangianLeavesFewerPosesBeyondTheGravityBound) {
+  const auto [bad_pen, n_pen] = gravity_violations(UnevenConfig{});
+  UnevenConfig alm;
+  alm.set("constraint_method", "alm");
+  const auto [bad_alm, n_alm] = gravity_violations(alm);
+  EXPECT_GT(n_alm, 10);
+  EXPECT_LE(2 * bad_alm, bad_pen) << "penalty " << bad_pen << " of " << n_pen << ", alm " << bad_alm << " of " << n_alm;
+  EXPECT_LT(5 * bad_alm, n_alm);
 }
 
 // The defect of the first version: target only, the goal beyond the local map was
@@ -531,7 +554,7 @@ TEST(UnevenPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   const auto keys = settings::keys(settings::of(c), "");
   TebConfig teb;
   const std::size_t teb_keys = settings::keys(settings::of(teb), "").size();
-  EXPECT_EQ(keys.size(), teb_keys + 5u + 17u + 37u);  // TEB, PCA, own, front
+  EXPECT_EQ(keys.size(), teb_keys + 10u + 21u + 43u);  // TEB, PCA, own, front
   for (const char* k : {"dt_ref", "solver", "pca_length_m", "pca_samples_lat", "sigma_form", "cos_xi_min",
                         "subgoal_reach_m", "prior_map", "gravity_acc_bounds", "a_lon_max", "a_lat_max", "gravity",
                         "curvature_bound", "curvature_max", "curvature_delta", "w_dynamics", "front.preset",
@@ -593,6 +616,103 @@ TEST(UnevenPlanner, TargetOnlyPlansOnceOnThePriorMap) {
   ASSERT_EQ(lr.status, PlanStatus::kOk) << lr.message;
   EXPECT_TRUE(local_only.stored_end_is_subgoal());
   EXPECT_LT(local_only.stored().poses.back().x, 4.0);
+}
+
+// Integral of sigma^2 dt along a trajectory (PCA at each segment's midpoint).
+double sigma_sq_integral(const TerrainMap& map, const TimedTrajectory& t, const TerrainPcaConfig& pca) {
+  double s = 0.0;
+  for (std::size_t k = 0; k + 1 < t.poses.size(); ++k) {
+    const Pose2 &a = t.poses[k], &b = t.poses[k + 1];
+    const TerrainSe3 q = terrain_pca(map, {0.5 * (a.x + b.x), 0.5 * (a.y + b.y), a.yaw + 0.5 * wrap_angle(b.yaw - a.yaw)}, pca);
+    if (q.ok) s += q.sigma * q.sigma * t.dt[k];
+  }
+  return s;
+}
+
+// w_roughness_cost (the original's rho_ter * integral of sigma^2 dt): a band laid
+// straight along the lower edge of a bumpy patch, rough but within sigma_max, is
+// pulled off it, the more the larger the weight; at 0 the term is absent.
+TEST(UnevenPlanner, RoughnessCostPullsTheBandOffRoughGround) {
+  const auto bumps = [](double x, double y) {
+    if (std::abs(x - 4.0) > 1.2 || y < 3.7 || y > 5.3) return 0.0;
+    return 0.04 * std::sin(2.0 * M_PI * x / 0.5) * std::sin(2.0 * M_PI * y / 0.5);
+  };
+  const TerrainMap map = testing::make_map(8.0, 0.05, bumps);
+  GlobalPath path;
+  path.spacing = 0.1;
+  for (int k = 0; k <= 60; ++k) path.poses.push_back({1.0 + 0.1 * k, 4.0, 0.0});
+  const auto plan = [&](double w, double* integral) {
+    UnevenConfig c;
+    c.w_roughness_cost = w;
+    UnevenPlanner up(RobotSpec{}, c);
+    PlanningProblem pb;
+    pb.map = &map;
+    pb.state.pose = {1.0, 4.0, 0.0};
+    pb.goal_x = 7.0;
+    pb.goal_y = 4.0;
+    pb.global_path = &path;
+    const PlanResult r = up.plan(pb);
+    EXPECT_EQ(r.status, PlanStatus::kOk) << r.message;
+    *integral = sigma_sq_integral(map, r.trajectory, c.pca);
+    double off = 0.0;
+    for (const auto& p : r.trajectory.poses) off = std::max(off, 4.0 - p.y);
+    return off;
+  };
+  double i0 = 0, i10 = 0, i1000 = 0;
+  const double off0 = plan(0.0, &i0), off10 = plan(10.0, &i10), off1000 = plan(1000.0, &i1000);
+  // Measured: integral 1.02e-4 s at w 0, 1.01e-4 at 10 (the original's rho_ter: against
+  // the band's time and via-point terms it barely moves the band), 6.25e-5 at 1000 with
+  // the band 0.046 m further off the patch's side.
+  EXPECT_GT(i0, 0.0);
+  EXPECT_LE(i10, i0);
+  EXPECT_LT(i1000, 0.8 * i0);
+  EXPECT_GE(off10, off0);
+  EXPECT_GT(off1000, off0 + 0.02);
+}
+
+// pca_footprint = ellipsoid (the original's): on a plane the exact normal and height at
+// any heading; the ellipse lies 0.12 m AHEAD of the pose (semi-axes 0.2 x 0.1 m), so at
+// x = -0.2 m before a ramp that starts at x = 0 it sees the ramp facing it (its points
+// reach x = 0.12) and only flat ground facing away (they end at x = -0.12), where
+// capbench's centred 0.93 m rectangle sees the kink either way.
+TEST(TerrainPca, EllipsoidFootprintLiesAheadOfThePose) {
+  TerrainPcaConfig e;
+  e.footprint = PcaFootprint::kEllipsoid;
+  const double tilt = 20.0 * M_PI / 180.0;
+  const TerrainMap plane = testing::plane_map(tilt, 0.3, -4, -4, 8, 8);
+  for (double yaw : {0.0, 1.0, 2.5, -2.0}) {
+    const TerrainSe3 t = terrain_pca(plane, {0.4, -0.3, yaw}, e);
+    ASSERT_TRUE(t.ok);
+    const TerrainSe3 r = terrain_pca(plane, {0.4, -0.3, yaw}, TerrainPcaConfig{});
+    EXPECT_NEAR(t.cos_xi(), r.cos_xi(), 1e-9) << yaw;
+    EXPECT_NEAR(t.z, r.z, 1e-9) << yaw;
+    EXPECT_NEAR(t.sigma, 0.0, 1e-9) << yaw;
+  }
+  const TerrainMap ramp = testing::make_map(4.0, 0.02, [](double x, double) { return x > 2.0 ? 0.5 * (x - 2.0) : 0.0; });
+  const TerrainSe3 facing = terrain_pca(ramp, {1.8, 2.0, 0.0}, e), away = terrain_pca(ramp, {1.8, 2.0, M_PI}, e);
+  ASSERT_TRUE(facing.ok && away.ok);
+  EXPECT_GT(facing.sigma, 1e-3);
+  EXPECT_LT(facing.cos_xi(), 1.0 - 1e-4);
+  EXPECT_NEAR(away.sigma, 0.0, 1e-12);
+  EXPECT_NEAR(away.cos_xi(), 1.0, 1e-12);
+  const TerrainPcaConfig scout;
+  EXPECT_GT(terrain_pca(ramp, {1.8, 2.0, M_PI}, scout).sigma, 1e-3);
+  // One fit (level ground) vs the original's two (the second in the first's plane): on
+  // the kink they differ, on the plane above they agree.
+  TerrainPcaConfig once = e;
+  once.iterations = 1;
+  EXPECT_NE(terrain_pca(ramp, {1.8, 2.0, 0.0}, once).sigma, facing.sigma);
+  // The keys, through the planner and the search.
+  UnevenConfig u;
+  u.set("pca_footprint", "ellipsoid");
+  u.set("front.pca_footprint", "ellipsoid");
+  EXPECT_EQ(u.pca.footprint, PcaFootprint::kEllipsoid);
+  EXPECT_EQ(u.front.pca.footprint, PcaFootprint::kEllipsoid);
+  EXPECT_THROW(u.set("pca_footprint", "circle"), InputError);
+  EXPECT_THROW(u.set("pca_iterations", "0"), InputError);
+  HybridAStarConfig h;
+  h.set("pca_footprint", "ellipsoid");
+  EXPECT_EQ(h.pca.footprint, PcaFootprint::kEllipsoid);
 }
 
 }  // namespace

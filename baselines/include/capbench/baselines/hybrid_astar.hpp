@@ -5,7 +5,8 @@
 // arcs) plus turns on the spot at a cost, a footprint check against obstacle cells
 // and against cells steeper than a limit, a per-step terrain cost (slope and
 // roughness), an admissible heuristic and an analytic expansion to the goal along a
-// Reeds-Shepp curve (OMPL's ReedsSheppStateSpace).
+// Reeds-Shepp curve (OMPL's ReedsSheppStateSpace) or, with analytic_curve = dubins, a
+// Dubins curve (dubins.hpp; Uneven-Planner's shot).
 //
 // Reverse gear: a Reeds-Shepp curve may contain reverse segments; a diff-drive robot
 // would rather turn on the spot, and the path handed to the local planner should be
@@ -51,6 +52,12 @@ const std::vector<std::pair<TerrainBlock, std::string>>& terrain_block_names(); 
 // bound that sees walls; kEuclidean, the straight-line distance only (Uneven-Planner's).
 enum class HeuristicForm { kGrid, kEuclidean };
 const std::vector<std::pair<HeuristicForm, std::string>>& heuristic_form_names();  // "grid", "euclidean"
+
+// The curve of the analytic expansion: kReedsSheppForward, OMPL's shortest Reeds-Shepp
+// curve, rejected when it reverses (unless analytic_allow_reverse); kDubins, the
+// shortest forward-only curve (dubins.hpp), which exists for every goal pose.
+enum class AnalyticCurve { kReedsSheppForward, kDubins };
+const std::vector<std::pair<AnalyticCurve, std::string>>& analytic_curve_names();  // "reeds_shepp_forward", "dubins"
 
 struct HybridAStarConfig {
   // The preset this config started from (a field, so that the saved config names it;
@@ -102,6 +109,7 @@ struct HybridAStarConfig {
   int analytic_interval = 4;           // ... on every n-th expansion
   std::vector<double> analytic_heading_offsets_deg = {0.0, 30.0, -30.0, 60.0, -60.0};
   bool analytic_allow_reverse = false; // accept Reeds-Shepp curves with reverse segments
+  AnalyticCurve analytic_curve = AnalyticCurve::kReedsSheppForward;  // both presets
   double goal_tolerance_m = 0.3;       // [m] a node this close to the goal position ends the search
   int max_expansions = 300000;         // bound on popped nodes: no_solution when exhausted
   double path_spacing_m = 0.1;         // [m] spacing of the returned poses
@@ -133,7 +141,7 @@ FootprintCircles cover_footprint(double length, double width, int circles = 3);
 
 struct HybridAStarStats {
   int expansions = 0;
-  bool analytic = false;  // the goal was reached by the Reeds-Shepp expansion
+  bool analytic = false;  // the goal was reached by the analytic expansion
   double cost = 0.0;      // search cost of the path
 };
 

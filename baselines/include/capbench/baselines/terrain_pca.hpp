@@ -33,15 +33,37 @@ namespace capbench {
 enum class SigmaForm { kRatio, kRms };
 const std::vector<std::pair<SigmaForm, std::string>>& sigma_form_names();  // "ratio", "rms"
 
+// The ground the plane is fitted to:
+//   kScout:     the length_m x width_m rectangle centred on the pose (samples_long x
+//               samples_lat grid points), capbench's;
+//   kEllipsoid: the original's (uneven_map.cpp, UnevenMap::constructMap): an ellipse of
+//               semi-axes ellipsoid_x_m (along the heading) and ellipsoid_y_m, centred
+//               ellipsoid_offset_m ahead of the pose along the body's x axis, lying in
+//               the plane of the previous fit and refitted `iterations` times (the first
+//               fit on level ground). Its points are the grid points (samples_long x
+//               samples_lat over the ellipse's bounding box) inside the ellipse, taken
+//               at the map's height under them: fixed in the body frame, so the result
+//               stays continuous in the pose. The original instead takes the cloud
+//               points inside a 3D ellipsoid (semi-axis z 0.1 m), which drops points
+//               more than that off the plane; here none is dropped.
+enum class PcaFootprint { kScout, kEllipsoid };
+const std::vector<std::pair<PcaFootprint, std::string>>& pca_footprint_names();  // "scout", "ellipsoid"
+
 struct TerrainPcaConfig {
   double length_m = 0.93;  // footprint along the heading [m] (the Scout's body)
   double width_m = 0.70;   // footprint across [m]
   int samples_long = 7;    // grid points along the heading (>= 2)
   int samples_lat = 5;     // grid points across (>= 2)
   SigmaForm sigma_form = SigmaForm::kRatio;  // the original's
+  PcaFootprint footprint = PcaFootprint::kScout;
+  double ellipsoid_x_m = 0.2;       // [m] kEllipsoid: semi-axis along the heading (ellipsoid_x)
+  double ellipsoid_y_m = 0.1;       // [m] kEllipsoid: semi-axis across (ellipsoid_y)
+  double ellipsoid_offset_m = 0.12; // [m] kEllipsoid: centre ahead of the pose along the body's x
+  int iterations = 2;               // kEllipsoid: fits, each in the plane of the last (iter_num)
 
   // Every field above, once (settings.hpp), under the flat keys pca_length_m,
-  // pca_width_m, pca_samples_long, pca_samples_lat and sigma_form.
+  // pca_width_m, pca_samples_long, pca_samples_lat, sigma_form, pca_footprint,
+  // pca_ellipsoid_x_m, pca_ellipsoid_y_m, pca_ellipsoid_offset_m and pca_iterations.
   void fields(settings::Visitor& v);
   // Throws InputError("<config>", prefix + "." + field, rule).
   void validate(const std::string& prefix = "uneven") const;

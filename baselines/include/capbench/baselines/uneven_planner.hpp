@@ -31,9 +31,11 @@
 // differences, the band's kinematics through automatic differentiation). At rest the
 // first bound allows at most asin(a_lon_max / g) of pitch along the heading (30.6 deg
 // at the original's 5 m/s^2 and 9.81 m/s^2); the band's own a_max (the robot's limit)
-// still applies on top. The original's ALM drives these to feasibility; here they are
-// hinges like the others, weighted w_dynamics, so they bend the band without holding it
-// to the bound everywhere.
+// still applies on top. The original's ALM drives these to feasibility; here, by
+// default, they are hinges like the others, weighted w_dynamics, so they bend the band
+// without holding it to the bound everywhere (constraint_method = alm: the original's
+// augmented Lagrangian over the band's outer iterations). w_roughness_cost adds the
+// original's roughness cost rho_ter * integral of sigma^2 dt (off by default).
 //
 // Planned once per goal, no replanning (as the original): later plan() calls return
 // the stored trajectory re-timed from the current time. A goal outside the local map
@@ -43,6 +45,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "capbench/baselines/hybrid_astar.hpp"
@@ -57,6 +60,18 @@ class CostFunction;
 }
 
 namespace capbench {
+
+// How the original's bounds (gravity-augmented accelerations, curvature, tilt,
+// roughness) enter the band: kPenalty, hinges weighted w_dynamics / w_terrain with
+// margins (capbench's); kAlm, the original's PHR augmented Lagrangian
+// (alm_traj_opt): per-constraint multipliers mu <- max(0, mu + rho g) updated at every
+// outer iteration, residual sqrt(rho) max(0, g + mu / rho), rho starting at the term's
+// weight and growing by 1 + alm_gamma up to alm_beta times that, g measured from the
+// hinges' margins (bound - penalty_epsilon, cos_xi_min + cos_xi_margin, sigma_max -
+// sigma_margin): ALM settles on its bound, so the margin keeps that inside the
+// original's. The band's own speed and acceleration limits stay penalties in both.
+enum class ConstraintMethod { kPenalty, kAlm };
+const std::vector<std::pair<ConstraintMethod, std::string>>& constraint_method_names();  // "penalty", "alm"
 
 struct UnevenConfig {
   TebConfig teb;  // band back end, under CAP's robot limits (keys without prefix, as CAP's)
@@ -80,6 +95,12 @@ struct UnevenConfig {
   // enforced the gravity bound no better on steep planes after the band's few LM
   // iterations and let the soft speed limit slip further where the bounds compete.
   double w_dynamics = 10.0;
+  // [1/s] The original's roughness cost rho_ter * integral of sigma^2 dt (rho_ter 10 in
+  // its configs); 0 leaves it out (capbench's default).
+  double w_roughness_cost = 0.0;
+  ConstraintMethod constraint_method = ConstraintMethod::kPenalty;
+  double alm_gamma = 1.0;    // the original's gamma: rho doubles per outer iteration
+  double alm_beta = 1000.0;  // the original's beta / rho (1000 / 1): the cap on rho's growth
   double goal_margin = 0.3;     // [m] goals outside the local map are clamped this far inside
   double subgoal_reach_m = 1.0; // [m] replan for the next sub-goal this close to a clamped end
   // [m] target only: a clamped goal the front end cannot take (a tree, or ground beyond
@@ -117,6 +138,10 @@ struct DynamicBounds {
   double curvature_max = 2.1, curvature_delta = 0.01;        // [1/m], [m^2/s^2]
   double eps = 0.0;  // hinge margin (the band's penalty_epsilon)
   bool gravity_acc = true, curvature = true;  // which residuals are live (a dead one is 0)
+  // Augmented Lagrangian instead of the hinge: residual sqrt(rho) max(0, g + mu / rho)
+  // with g = |value| - (bound - eps) and the multiplier of each residual.
+  bool alm = false;
+  double rho = 1.0, mu_lon = 0.0, mu_lat = 0.0, mu_curv = 0.0;
 };
 
 // Parameter blocks: poses a, b, c (x, y, yaw) and the gaps dt1, dt2 of a -> b -> c.
