@@ -393,6 +393,7 @@ HybridAStarConfig HybridAStarConfig::preset(const std::string& name, const std::
     c.analytic_interval = 1;      // at every node popped in range
     c.analytic_heading_offsets_deg = {0.0};  // one goal heading (the original's is given; here the bearing)
     c.analytic_allow_reverse = false;        // a Dubins shot: forward only
+    c.analytic_curve = AnalyticCurve::kDubins;  // the original's (capbench's own Dubins, dubins.hpp)
     c.collision_step_m = 0.06;  // collision_interval
     c.goal_tolerance_m = 0.05;  // the original ends through its shot only: a disc of a bin or so
     return c;

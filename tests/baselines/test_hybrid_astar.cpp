@@ -376,7 +376,9 @@ TEST(HybridAStar, UnevenPresetDrivesRoundRoughGroundItMayCross) {
 TEST(HybridAStar, DubinsShotReachesAGoalBehindWithoutReversing) {
   const TerrainMap m = make_map(20.0, 0.1, [](double, double) { return 0.0; });
   HybridAStarConfig u = HybridAStarConfig::preset("uneven");
-  EXPECT_EQ(u.analytic_curve, AnalyticCurve::kReedsSheppForward);  // both presets keep OMPL's
+  EXPECT_EQ(u.analytic_curve, AnalyticCurve::kDubins);  // the original's shot
+  EXPECT_EQ(HybridAStarConfig::preset("capbench").analytic_curve, AnalyticCurve::kReedsSheppForward);
+  u.set("analytic_curve", "reeds_shepp_forward");
   HybridAStar rs(RobotSpec{}, u);
   const GlobalPlanResult a = rs.plan(m, {10.0, 10.0, 0.0}, 9.4, 10.0);
   ASSERT_EQ(a.status, PlanStatus::kOk) << a.message;
