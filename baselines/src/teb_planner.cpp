@@ -112,6 +112,7 @@ void TebPlannerConfig::fields(settings::Visitor& v) {
   goal.fields(v);
   v.number("goal_search_m", goal_search_m,
            closed("m", 0, inf, "a clamped goal too close to an obstacle moves to a clear sample this near (0: off)"));
+  homotopy.fields(v);
 }
 
 void TebPlannerConfig::validate() const {
@@ -129,7 +130,7 @@ void TebPlannerConfig::set(const std::string& key, const std::string& value) {
 }
 
 TebPlanner::TebPlanner(const TebPlannerConfig& config, const RobotModel& model)
-    : cfg_((config.validate(), config)), model_((model.validate(), model)), core_(config.teb) {}
+    : cfg_((config.validate(), config)), model_((model.validate(), model)), homotopy_(config.teb, config.homotopy) {}
 
 PlanResult TebPlanner::plan(const PlanningProblem& pb) {
   if (auto bad = baseline_util::check_problem(pb)) return *bad;
@@ -144,15 +145,24 @@ PlanResult TebPlanner::plan(const PlanningProblem& pb) {
         [&](double x, double y) { return map.contains(x, y) && map.clearance(x, y) > need; });
     if (!c.empty()) local_goal_ = c.front();
   }
-  core_.initialise(pb.state, local_goal_, lg.heading_fixed, lg.way);
-  const TebSolveInfo info = core_.optimise(pb, lg.heading_fixed, nullptr);
+  // One band, or several in distinct homotopy classes with the cheapest selected.
+  const TebSolveInfo info = homotopy_.plan(pb, local_goal_, lg.heading_fixed, lg.way, nullptr);
   res.iterations = info.lm_iterations;
   if (info.numerical_failure) {
     res.status = PlanStatus::kNumericalFailure;
     res.message = "the optimisation produced a non-finite band";
     return res;
   }
-  res.trajectory = core_.band().to_trajectory();
+  if (!homotopy_.selected().feasible(pb)) {
+    // teb_local_planner's answer to an infeasible plan: drop every band (the next plan
+    // starts afresh) and report no valid command; the episode then keeps the last plan.
+    homotopy_.reset();
+    res.status = PlanStatus::kNoSolution;
+    res.message = "infeasible: one of the first " + std::to_string(cfg_.teb.feasibility_check_poses) +
+                  " poses is off the map or within feasibility_radius of an obstacle";
+    return res;
+  }
+  res.trajectory = homotopy_.selected().band().to_trajectory();
   res.status = PlanStatus::kOk;
   return res;
 }

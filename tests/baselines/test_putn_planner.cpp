@@ -203,7 +203,7 @@ TEST(PutnPlanner, DeterministicAndConfigErrors) {
 TEST(PutnPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   PutnConfig c;
   const auto keys = settings::keys(settings::of(c), "");
-  EXPECT_EQ(keys.size(), 3u + 13u + 8u + 1u + 31u);  // gpr, nmpc, own, seed, tree
+  EXPECT_EQ(keys.size(), 3u + 13u + 8u + 1u + 35u);  // gpr, nmpc, own, seed, tree
   for (const char* k : {"gpr_length_scale", "nmpc_horizon", "q_yaw", "nmpc_max_iterations", "v_ref_min", "seed",
                         "tree.iterations", "tree.check_resolution_m", "tree.grid_neighbours",
                         "tree.traversability.w_slope_per_deg"})

@@ -298,9 +298,21 @@ TEST(TebPlanner, TargetOnlyFlatWorldWithScatteredTreesReachesTheGoalOnAMovingMap
     t.dt.assign(run.visited.size() - 1, 0.1);
     return min_clearance(whole, t);
   };
-  TebPlanner kept;
+  // capbench's earlier TEB (the single nearest obstacle sample, no inflation term, one
+  // band, no feasibility check) keeps the goal where the line leaves the map, on a
+  // trunk, and threads it.
+  TebPlannerConfig old_form;
+  old_form.teb.obstacle_association = TebObstacleAssociation::kNearest;
+  old_form.teb.w_inflation = 0.0;
+  old_form.teb.feasibility_check_poses = 0;
+  old_form.homotopy.classes = 1;
+  TebPlanner kept(old_form);
   const auto threaded = testing::roll_out_moving(kept, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
   EXPECT_LT(clearance(threaded), 0.2);
+  // teb_local_planner's association and inflation keep the band off the trunk.
+  TebPlanner faithful;
+  const auto kept_clear = testing::roll_out_moving(faithful, world, {1.0, 8.0, 0.0}, 15.0, 8.0, 400);
+  EXPECT_GT(clearance(kept_clear), 0.3);
   TebPlannerConfig cfg;
   cfg.goal_search_m = 2.0;
   TebPlanner moved(cfg);
@@ -332,7 +344,7 @@ TEST(TebPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   TebPlannerConfig c;
   const auto keys = settings::keys(settings::of(c), "");
   const std::size_t teb_keys = settings::keys(settings::of(c.teb), "").size();
-  EXPECT_EQ(keys.size(), 1u + teb_keys + 4u);
+  EXPECT_EQ(keys.size(), 1u + teb_keys + 4u + settings::keys(settings::of(c.homotopy), "").size());
   EXPECT_EQ(keys.front(), "preset");  // first, so that the saved keys set in order rebuild the config
   for (const char* k : {"dt_ref", "solver", "local_goal", "lookahead_m", "goal_margin", "goal_search_m"})
     EXPECT_TRUE(testing::has_key(keys, k)) << k;
@@ -445,6 +457,35 @@ TEST(CapPreset, PaperIsEq8OnTebsWeights) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "cap.preset");
   }
+}
+
+}  // namespace
+}  // namespace capbench
+
+namespace capbench {
+namespace {
+
+// TEB's feasibility check on the first poses (teb.feasibility_check_poses 5): a robot
+// whose centre is 0.3 m from a trunk's samples (< feasibility_radius 0.35 m) gets no
+// plan, and the bands are dropped; with the check off the same problem plans.
+TEST(TebPlanner, APlanStartingAgainstATrunkIsInfeasible) {
+  // A trunk of radius 0.15 m at (0.4, 0): its nearest sample is at x = 0.3.
+  const TerrainMap map = forest_map(-4, -4, 12, {{0.4, 0.0, 0.15}}, 0.0);
+  ASSERT_TRUE(map.is_obstacle(0.3, 0.0));
+  ASSERT_FALSE(map.is_obstacle(0.2, 0.0));
+  PlanningProblem pb = problem(map, 3.0, 2.0);
+  TebPlanner teb;
+  const PlanResult r = teb.plan(pb);
+  EXPECT_EQ(r.status, PlanStatus::kNoSolution);
+  EXPECT_NE(r.message.find("infeasible"), std::string::npos) << r.message;
+  EXPECT_EQ(teb.core().band().size(), 0u);
+  TebPlannerConfig off;
+  off.teb.feasibility_check_poses = 0;
+  TebPlanner unchecked(off);
+  EXPECT_EQ(unchecked.plan(pb).status, PlanStatus::kOk);
+  // Away from the trunk the check passes.
+  pb.state.pose = {-2.0, 0.0, 0.0};
+  EXPECT_EQ(teb.plan(pb).status, PlanStatus::kOk);
 }
 
 }  // namespace

@@ -256,7 +256,8 @@ TEST(TebFeasibility, ABandThroughATreeFailsFromThePoseThatTouchesIt) {
   PlanningProblem pb;
   pb.map = &map;
   TebConfig c;
-  EXPECT_EQ(c.feasibility_check_poses, 0);  // off by default
+  EXPECT_EQ(c.feasibility_check_poses, 5);  // TEB's feasibility_check_no_poses
+  c.feasibility_check_poses = 0;
   TebCore core(c);
   for (int k = 0; k < 14; ++k) core.band().poses.push_back({1.0 + 0.3 * k, 3.0, 0.0});
   core.band().dt.assign(13, 0.3);

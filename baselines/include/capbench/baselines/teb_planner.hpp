@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "capbench/planners/homotopy.hpp"
 #include "capbench/planners/local_goal.hpp"
 #include "capbench/planners/teb_core.hpp"
 #include "capbench/planners/types.hpp"
@@ -58,12 +59,18 @@ struct TebPlannerConfig {
   // [m] a clamped goal closer to an obstacle than min_obstacle_dist moves to the nearest
   // sample clear of it within this radius (baseline_util::free_goal_candidates). A band
   // ending inside a trunk threads it, and at the trunk's centre the obstacle term has
-  // no sideways gradient, so the band may stay there: measured in the simulator, with a
-  // tree where the line to the goal leaves the first 8 m local map, TEB drove into it
-  // with 0 and reached the goal with 2. Off (0) by default because CAP clamps its goal
+  // no sideways gradient, so the band may stay there. With capbench's earlier obstacle
+  // rule (teb.obstacle_association = nearest, no inflation, one band) TEB drove into such
+  // a tree with 0 and reached the goal with 2; with teb_local_planner's association and
+  // inflation term it keeps clear with 0 as well (TebPlanner.TargetOnlyFlatWorld...
+  // test). Off (0) by default because CAP clamps its goal
   // the same way without moving it, and TEB is CAP without the terrain terms: the
   // comparison should differ in those terms only.
   double goal_search_m = 0.0;
+  // Homotopy-class planning (homotopy.hpp), on as teb_local_planner ships it
+  // (enable_homotopy_class_planning, max_number_classes 5); homotopy_classes = 1 plans
+  // one band.
+  HomotopyConfig homotopy;
 
   // "default" (above) or "scout": the CAP authors' TEB settings for the Scout
   // (max_vel_x 0.6, max_vel_theta 0.2, acc_lim 0.25 linear and angular, footprint
@@ -79,7 +86,7 @@ struct TebPlannerConfig {
 
   // Every field, once (settings.hpp): preset first (so that setting the saved keys in
   // order rebuilds the config), the TebConfig fields under CAP's keys (teb.dt_ref, ...),
-  // local_goal, lookahead_m, goal_margin, goal_search_m.
+  // local_goal, lookahead_m, goal_margin, goal_search_m, the homotopy_* keys.
   void fields(settings::Visitor& v);
   // KEY=VALUE without "teb.", validated; "preset" replaces the config by preset(VALUE),
   // "band_lm" is the old spelling of "solver". Throws InputError("<cli>", "teb.KEY", rule).
@@ -95,19 +102,21 @@ class TebPlanner final : public LocalPlanner {
 
   std::string name() const override { return "teb"; }
   PlanResult plan(const PlanningProblem& problem) override;
-  void reset() override { core_.reset(); }
+  void reset() override { homotopy_.reset(); }
   MotionLimits limits() const override {
     return {cfg_.teb.v_max, cfg_.teb.v_max_backwards, cfg_.teb.a_max, cfg_.teb.omega_max};
   }
 
   const TebPlannerConfig& config() const { return cfg_; }
-  const TebCore& core() const { return core_; }
+  // The selected band's core, and every band of the last plan.
+  const TebCore& core() const { return homotopy_.selected(); }
+  const HomotopyPlanner& homotopy() const { return homotopy_; }
   const Pose2& local_goal() const { return local_goal_; }
 
  private:
   TebPlannerConfig cfg_;
   RobotModel model_;
-  TebCore core_;
+  HomotopyPlanner homotopy_;
   Pose2 local_goal_;
 };
 

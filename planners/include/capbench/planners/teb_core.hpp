@@ -113,10 +113,11 @@ struct TebConfig {
   // g2o needs solver = band_lm.
   LmStepRule lm_step_rule = LmStepRule::kCeres;
   // TEB's isTrajectoryFeasible on the first poses after each plan (feasible()): poses
-  // 0..feasibility_check_poses (0: no check; TEB's feasibility_check_no_poses is 5), and
-  // the radius [m] around a pose centre that must hold no obstacle sample (the footprint's
-  // inscribed radius: half the Scout's 0.70 m body width).
-  int feasibility_check_poses = 0;
+  // 0..feasibility_check_poses (0: no check; TEB's feasibility_check_no_poses 5, the
+  // default), and the radius [m] around a pose centre that must hold no obstacle sample
+  // (the footprint's inscribed radius: half the Scout's 0.70 m body width). A plan that
+  // fails it is no_solution and drops the bands (TebPlanner, CapPlanner).
+  int feasibility_check_poses = 5;
   double feasibility_radius = 0.35;
 
   // Every field above, once (settings.hpp); CAP and the TEB baselines list them with
