@@ -30,37 +30,59 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-double TiltExcessCost::tilt(double x, double y) const {
-  const double nz = field_.normal_at(x, y).z();
+Eigen::Vector3d PoseNormal::operator()(double x, double y, double yaw) const {
+  if (!contacts_) return field_->normal_at(x, y);
+  return map_se2_to_se3({x, y, yaw}, *field_, *contacts_).normal;
+}
+
+TiltExcessCost::TiltExcessCost(const PoseNormal& normal, double xi_none, double s)
+    : normal_(normal),
+      xi_none_(xi_none),
+      s_(s),
+      step_(0.5 * normal.field().geometry().resolution),
+      yaw_step_(normal.heading_dependent()
+                    ? step_ / (0.5 * std::hypot(normal.contacts().w, normal.contacts().l))
+                    : 0.0) {}
+
+double TiltExcessCost::tilt(double x, double y, double yaw) const {
+  const double nz = normal_(x, y, yaw).z();
   return std::acos(std::clamp(nz, -1.0, 1.0));
 }
 
 bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) const {
-  const double x = p[0][0], y = p[0][1];
+  const double x = p[0][0], y = p[0][1], yaw = p[0][2];
   const bool want_j = jac && jac[0];
+  const bool by_yaw = normal_.heading_dependent();
   // LM evaluates each accepted point twice (the bounded line search's gradient, then
   // the next iteration's Jacobian): the last evaluation is kept and reused when the
   // point repeats. Ceres evaluates serially here (num_threads = 1).
-  if (!(memo_valid_ && x == memo_x_ && y == memo_y_ && (memo_has_j_ || !want_j))) {
-    const double e = tilt(x, y) - xi_none_;
+  if (!(memo_valid_ && x == memo_x_ && y == memo_y_ && (!by_yaw || yaw == memo_yaw_) &&
+        (memo_has_j_ || !want_j))) {
+    const double e = tilt(x, y, yaw) - xi_none_;
     memo_r_ = e > 0.0 ? s_ * e : 0.0;
-    memo_j_[0] = memo_j_[1] = 0.0;
+    memo_j_[0] = memo_j_[1] = memo_j_[2] = 0.0;
     memo_has_j_ = want_j;
     if (want_j && e > 0.0) {
-      // Central differences of the Kriged normal field, step half a cell: the field is
-      // smooth on that scale and its own derivative is not available in closed form.
-      memo_j_[0] = s_ * (tilt(x + step_, y) - tilt(x - step_, y)) / (2.0 * step_);
-      memo_j_[1] = s_ * (tilt(x, y + step_) - tilt(x, y - step_)) / (2.0 * step_);
+      // Central differences of the normal, step half a cell: the field is smooth on
+      // that scale and its own derivative is not available in closed form.
+      memo_j_[0] = s_ * (tilt(x + step_, y, yaw) - tilt(x - step_, y, yaw)) / (2.0 * step_);
+      memo_j_[1] = s_ * (tilt(x, y + step_, yaw) - tilt(x, y - step_, yaw)) / (2.0 * step_);
+      // The contact plane turns with the heading; the Kriged normal does not (0).
+      if (by_yaw)
+        memo_j_[2] = s_ * (tilt(x, y, yaw + yaw_step_) - tilt(x, y, yaw - yaw_step_)) / (2.0 * yaw_step_);
     }
-    memo_x_ = x, memo_y_ = y, memo_valid_ = true;
+    memo_x_ = x, memo_y_ = y, memo_yaw_ = yaw, memo_valid_ = true;
   }
   r[0] = memo_r_;
-  if (want_j) jac[0][0] = memo_j_[0], jac[0][1] = memo_j_[1], jac[0][2] = 0.0;
+  if (want_j) jac[0][0] = memo_j_[0], jac[0][1] = memo_j_[1], jac[0][2] = memo_j_[2];
   return true;
 }
 
 bool SegmentTiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) const {
-  const double m[3] = {0.5 * (p[0][0] + p[1][0]), 0.5 * (p[0][1] + p[1][1]), 0.0};
+  // The midpoint's heading as CapsizeHook classifies the midpoint (the mean heading the
+  // short way round): d mid / d a.yaw = d mid / d b.yaw = 1/2 away from the seam.
+  const double m[3] = {0.5 * (p[0][0] + p[1][0]), 0.5 * (p[0][1] + p[1][1]),
+                       p[0][2] + 0.5 * wrap_angle(p[1][2] - p[0][2])};
   const double* mp = m;
   double jm[3] = {0.0, 0.0, 0.0};
   double* jmp = jm;
@@ -70,7 +92,7 @@ bool SegmentTiltExcessCost::Evaluate(double const* const* p, double* r, double**
       if (!jac[i]) continue;
       jac[i][0] = 0.5 * jm[0];
       jac[i][1] = 0.5 * jm[1];
-      jac[i][2] = 0.0;
+      jac[i][2] = 0.5 * jm[2];
     }
   }
   return true;
@@ -119,6 +141,7 @@ class CapsizeHook final : public TebTermHook {
       : field_(f),
         model_(m),
         cfg_(c),
+        normal_(c.normal == CapNormal::kContactPlane ? PoseNormal(f, m) : PoseNormal(f)),
         xi_none_(none_tilt(m, c.tip_margin)),
         s_excess_(std::sqrt(c.w_capsize * c.w_tilt_excess)),
         s_rise_(std::sqrt(c.w_capsize * c.w_segment_rise)),
@@ -162,7 +185,7 @@ class CapsizeHook final : public TebTermHook {
     const double s_none = std::sqrt(cfg_.w_capsize * cfg_.none_penalty);
     for (std::size_t k = first; k <= last && k < band.size(); ++k) {
       if (kind_[k] == 2 && s_excess_ > 0.0)
-        sink.add(new TiltExcessCost(field_, xi_none_, s_excess_), {band.poses[k].data()});
+        sink.add(new TiltExcessCost(normal_, xi_none_, s_excess_), {band.poses[k].data()});
       if (kind_[k] == 0) continue;  // every heading traversable: f_theta = 0
       sink.add(new CapsizeCost({sw, theta_c_[k], kind_[k] == 2 ? s_none : 0.0}),
                {band.poses[k].data()});
@@ -174,7 +197,7 @@ class CapsizeHook final : public TebTermHook {
       if (seg_rise_[k])
         sink.add(new SegmentRiseCost(heights_, k, xi_none_, s_rise_), {band.poses[k].data(), band.poses[k + 1].data()});
       if (seg_kind_[k] == 2 && s_excess_ > 0.0)
-        sink.add(new SegmentTiltExcessCost(field_, xi_none_, s_excess_),
+        sink.add(new SegmentTiltExcessCost(normal_, xi_none_, s_excess_),
                  {band.poses[k].data(), band.poses[k + 1].data()});
       if (seg_kind_[k] == 0) continue;
       sink.add(new ceres::AutoDiffCostFunction<SegmentCapsizeTerm, 2, 3, 3>(
@@ -185,9 +208,12 @@ class CapsizeHook final : public TebTermHook {
 
  private:
   // At (x, y) with heading yaw: kind 0 every heading traversable, 1 some, 2 none; and
-  // theta_c, the centre of the traversable interval nearest yaw.
+  // theta_c, the centre of the traversable interval nearest yaw. The normal is
+  // cap.normal's (PoseNormal); the contact plane is the one at yaw, the pose's heading
+  // when the outer iteration starts, and its intervals are held with theta_c while LM
+  // runs.
   void classify(double x, double y, double yaw, int* kind, double* theta_c) const {
-    const TraversableOrientation to(field_.normal_at(x, y), model_, cfg_.tip_margin);
+    const TraversableOrientation to(normal_(x, y, yaw), model_, cfg_.tip_margin);
     *kind = to.all_traversable() ? 0 : (to.none_traversable() ? 2 : 1);
     *theta_c = to.theta_c(yaw);
   }
@@ -195,6 +221,7 @@ class CapsizeHook final : public TebTermHook {
   const GroundNormalField& field_;
   const RobotModel& model_;
   const CapConfig& cfg_;
+  PoseNormal normal_;  // cap.normal
   double xi_none_, s_excess_, s_rise_;
   PoseHeights heights_;
   std::vector<double> theta_c_;
@@ -225,10 +252,21 @@ void CapConfig::fields(settings::Visitor& v) {
            closed("rad", 0, 1.5, "segments rising within this of the limit get the segment rise term"));
   v.flag("segment_terms", segment_terms,
          settings::described("f_theta and the tilt excess also at every segment's midpoint"));
+  settings::enumeration(v, "normal", normal, cap_normal_names(),
+                        settings::described("the ground normal f_theta and the tilt excess read: the Kriged "
+                                            "normal at the pose centre, or the plane of the four contacts at "
+                                            "the pose's heading (Eq. 9)"));
   goal.fields(v);
   gnf.fields(v);
   v.choice("model", model, {"contact", "paper"},
            settings::described("robot model [w, l, h]: the contact rectangle or the paper's body size"));
+  homotopy.fields(v);
+}
+
+const std::vector<std::pair<CapNormal, std::string>>& cap_normal_names() {
+  static const std::vector<std::pair<CapNormal, std::string>> names{{CapNormal::kKriged, "kriged"},
+                                                                     {CapNormal::kContactPlane, "contact_plane"}};
+  return names;
 }
 
 std::vector<std::string> CapConfig::keys() {
@@ -251,6 +289,7 @@ CapConfig CapConfig::preset(const std::string& name) {
     c.tip_margin = 0.0;
     c.w_tilt_excess = 0.0;
     c.w_segment_rise = 0.0;
+    c.normal = CapNormal::kContactPlane;
     return c;
   }
   throw InputError("<cli>", "cap.preset", "unknown preset '" + excerpt(name) + "' (known: capbench, paper)");
@@ -288,10 +327,10 @@ double none_tilt(const RobotModel& m, double tip_margin) {
 }
 
 CapPlanner::CapPlanner(const RobotModel& model, const CapConfig& config)
-    : model_(model), cfg_((config.validate(), config)), core_((model.validate(), config.teb)) {}
+    : model_(model), cfg_((config.validate(), config)), homotopy_((model.validate(), config.teb), config.homotopy) {}
 
 void CapPlanner::reset() {
-  core_.reset();
+  homotopy_.reset();
   diag_.clear();
 }
 
@@ -300,7 +339,6 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
   diag_.clear();
   field_ms_ = solve_ms_ = 0.0;
   if (auto bad = check_problem(pb)) return *bad;
-  const auto& s = pb.state;
 
   const auto t0 = std::chrono::steady_clock::now();
   const GroundNormalField field(*pb.map, cfg_.gnf);
@@ -312,9 +350,9 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
   const bool yaw_fixed = lg.heading_fixed;
 
   const auto t1 = std::chrono::steady_clock::now();
-  core_.initialise(s, local_goal_, yaw_fixed, lg.way);
   CapsizeHook hook(field, model_, cfg_);
-  const TebSolveInfo info = core_.optimise(pb, yaw_fixed, cfg_.w_capsize > 0.0 ? &hook : nullptr);
+  // One band, or one per homotopy class, each optimised with the hook; the cheapest kept.
+  const TebSolveInfo info = homotopy_.plan(pb, local_goal_, yaw_fixed, lg.way, cfg_.w_capsize > 0.0 ? &hook : nullptr);
   solve_ms_ = ms_since(t1);
   res.iterations = info.lm_iterations;
   if (info.numerical_failure) {
@@ -322,7 +360,16 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
     res.message = "the optimisation produced a non-finite band";
     return res;
   }
-  res.trajectory = core_.band().to_trajectory();
+  if (!homotopy_.selected().feasible(pb)) {
+    // teb_local_planner's answer to an infeasible plan: drop every band (the next plan
+    // starts afresh) and report no valid command; the episode then keeps the last plan.
+    homotopy_.reset();
+    res.status = PlanStatus::kNoSolution;
+    res.message = "infeasible: one of the first " + std::to_string(cfg_.teb.feasibility_check_poses) +
+                  " poses is off the map or within feasibility_radius of an obstacle";
+    return res;
+  }
+  res.trajectory = homotopy_.selected().band().to_trajectory();
   res.status = PlanStatus::kOk;
 
   double t = 0.0;

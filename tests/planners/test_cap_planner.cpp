@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "capbench/planners/cap_planner.hpp"
+#include "capbench/planners/cap_terms.hpp"
 #include "capbench/planners/traversable_orientation.hpp"
 #include "capbench/worlds/error.hpp"
 #include "plane_map.hpp"
@@ -256,6 +257,91 @@ TEST(CapPlanner, BandLmSolverPlansTheFlatLineAndTheSteepPlane) {
   c.set("band_lm", "1");
   EXPECT_EQ(c.teb.solver, TebSolver::kBandLm);
   EXPECT_THROW(c.set("band_lm", "2"), InputError);
+}
+
+bool same_plan(const PlanResult& a, const PlanResult& b) {
+  if (a.status != b.status || a.trajectory.poses.size() != b.trajectory.poses.size()) return false;
+  for (std::size_t k = 0; k < a.trajectory.poses.size(); ++k) {
+    const Pose2 &p = a.trajectory.poses[k], &q = b.trajectory.poses[k];
+    if (p.x != q.x || p.y != q.y || p.yaw != q.yaw) return false;
+  }
+  return a.trajectory.dt == b.trajectory.dt;
+}
+
+// Ridges across the way, 0.5 m apart (about the Scout's wheelbase, 0.498 m), 9 cm high:
+// the Kriged normal under the pose centre tilts up to 41 deg along x, the plane of the
+// four contacts at most 2.3 deg (measured with PoseNormal along y = 4).
+TerrainMap corrugated() {
+  return TerrainMap(
+      testing::sampled(0, 0, 8, 8, 0.1, [](double x, double) { return 0.09 * std::sin(2.0 * kPi * x / 0.5); }));
+}
+
+TEST(CapPlanner, NormalKrigedIsTheDefaultPlanAndTheContactPlaneSeesPastShortRidges) {
+  const TerrainMap map = corrugated();
+  ASSERT_EQ(map.obstacle_count(), 0u);
+  const Pose2 start{1.0, 4.0, 0.0};
+  CapConfig kriged;
+  kriged.set("normal", "kriged");
+  CapConfig contact;
+  contact.set("normal", "contact_plane");
+  const PlanRun d = plan_once(map, RobotModel{}, CapConfig{}, start, 7.0, 4.0);
+  const PlanRun k = plan_once(map, RobotModel{}, kriged, start, 7.0, 4.0);
+  const PlanRun c = plan_once(map, RobotModel{}, contact, start, 7.0, 4.0);
+  print(d, "ridges default");
+  print(c, "ridges contact_plane");
+  ASSERT_EQ(d.res.status, PlanStatus::kOk);
+  ASSERT_EQ(c.res.status, PlanStatus::kOk);
+  EXPECT_TRUE(same_plan(d.res, k.res));  // capbench's default is the Kriged normal, bitwise
+  EXPECT_FALSE(same_plan(d.res, c.res));
+  // On the default band the Kriged normal splits the headings of the poses on the
+  // ridges' flanks (so f_theta acts there); the contact plane splits none, and its band
+  // drives straight over the ridges.
+  const GroundNormalField field(map, CapConfig{}.gnf);
+  const PoseNormal centre(field), plane(field, RobotModel{});
+  int split_centre = 0, split_plane = 0;
+  for (const auto& p : d.res.trajectory.poses) {
+    split_centre += !TraversableOrientation(centre(p.x, p.y, p.yaw), RobotModel{}, kriged.tip_margin).all_traversable();
+    split_plane += !TraversableOrientation(plane(p.x, p.y, p.yaw), RobotModel{}, kriged.tip_margin).all_traversable();
+  }
+  double turn = 0.0;
+  for (const auto& p : c.res.trajectory.poses) turn = std::max(turn, std::abs(wrap_angle(p.yaw)));
+  std::printf("ridges: %d of %zu poses split by the Kriged normal, %d by the contact plane; contact_plane band "
+              "turns at most %.3g rad\n",
+              split_centre, d.res.trajectory.poses.size(), split_plane, turn);
+  EXPECT_GE(split_centre, 5);
+  EXPECT_EQ(split_plane, 0);
+  EXPECT_LT(turn, 1e-3);
+  // The paper preset is the contact plane; with the Kriged normal it plans otherwise.
+  CapConfig paper_kriged = CapConfig::preset("paper");
+  paper_kriged.set("normal", "kriged");
+  const PlanRun p = plan_once(map, RobotModel{}, CapConfig::preset("paper"), start, 7.0, 4.0);
+  const PlanRun pk = plan_once(map, RobotModel{}, paper_kriged, start, 7.0, 4.0);
+  ASSERT_EQ(p.res.status, PlanStatus::kOk);
+  EXPECT_FALSE(same_plan(p.res, pk.res));
+}
+
+TEST(CapPlanner, OnATiltedPlaneBothNormalsPlanTheSameBand) {
+  // The 37 deg plane of SteepPlaneCapsizingTermMakesTheDifference: the contact plane is
+  // the plane itself, so f_theta classifies alike and the bands agree to round-off.
+  const TerrainMap map = testing::plane_map(37.0 * kPi / 180.0, kPi / 2, -5, -1, 10, 10);
+  const Pose2 start{0, 0, kPi / 2 + 0.6};
+  CapConfig kriged;
+  kriged.tip_margin = 0.0;
+  CapConfig contact = kriged;
+  contact.normal = CapNormal::kContactPlane;
+  const PlanRun a = plan_once(map, RobotModel{}, kriged, start, 0, 8);
+  const PlanRun b = plan_once(map, RobotModel{}, contact, start, 0, 8);
+  ASSERT_EQ(a.res.status, PlanStatus::kOk);
+  ASSERT_EQ(b.res.status, PlanStatus::kOk);
+  EXPECT_EQ(b.traversable_fraction(), 1.0);
+  ASSERT_EQ(a.res.trajectory.poses.size(), b.res.trajectory.poses.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.res.trajectory.poses.size(); ++i) {
+    const Pose2 &p = a.res.trajectory.poses[i], &q = b.res.trajectory.poses[i];
+    worst = std::max({worst, std::hypot(p.x - q.x, p.y - q.y), std::abs(wrap_angle(p.yaw - q.yaw))});
+  }
+  std::printf("tilted plane: largest pose difference kriged vs contact_plane %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
 }
 
 TEST(CapPlanner, KeepsClearOfObstacles) {

@@ -2,7 +2,9 @@
 // orientation test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -209,6 +211,179 @@ TEST(SegmentRiseCost, JacobianAgreesWithFiniteDifferencesOnCurvedGround) {
     ASSERT_GT(rise_residual(cost, a, b), 0.0);
     expect_cost_jacobian(cost, a, b, 1, 0.05);
   }
+}
+
+// ---- cap.normal: the Kriged centre normal or the plane of the contacts (PoseNormal) ----
+
+// The Scout's contact rectangle (robot_model.hpp) with its CoM height.
+const RobotModel kScout{0.583, 0.498, 0.35};
+
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+TEST(PoseNormal, OnATiltedPlaneTheContactPlaneIsTheKrigedNormalAndClassifiesAlike) {
+  // 40 deg, uphill towards yaw 0.7: between the all-headings limit (35.4 deg) and the
+  // none limit (47.5 deg) of the Scout's contacts, so the headings are split.
+  const double slope = 40.0 * kDeg;
+  const TerrainMap map = testing::plane_map(slope, 0.7, -3, -3, 6, 6);
+  const GroundNormalField field(map);
+  const PoseNormal kriged(field), contact(field, kScout);
+  EXPECT_FALSE(kriged.heading_dependent());
+  EXPECT_TRUE(contact.heading_dependent());
+  const Eigen::Vector3d truth(-std::tan(slope) * std::cos(0.7), -std::tan(slope) * std::sin(0.7), 1.0);
+  double worst = 0.0;
+  // Off the samples and cell borders alike, every heading.
+  for (int k = 0; k < 24; ++k) {
+    const double x = -1.3 + 0.117 * k, y = 0.9 - 0.083 * k, yaw = -kPi + 0.27 * k;
+    const Eigen::Vector3d nk = kriged(x, y, yaw), nc = contact(x, y, yaw);
+    worst = std::max({worst, angle_between(nk, nc), angle_between(nc, truth.normalized())});
+    const TraversableOrientation tk(nk, kScout), tc(nc, kScout);
+    ASSERT_FALSE(tk.all_traversable() || tk.none_traversable());
+    EXPECT_EQ(tc.all_traversable(), tk.all_traversable());
+    EXPECT_EQ(tc.none_traversable(), tk.none_traversable());
+    ASSERT_EQ(tc.intervals().size(), tk.intervals().size());
+    for (std::size_t i = 0; i < tk.intervals().size(); ++i) {
+      EXPECT_NEAR(tc.intervals()[i].first, tk.intervals()[i].first, 1e-8);
+      EXPECT_NEAR(tc.intervals()[i].second, tk.intervals()[i].second, 1e-8);
+    }
+    EXPECT_NEAR(tc.theta_c(yaw), tk.theta_c(yaw), 1e-8);
+  }
+  // The field reproduces planes, heights included: the two normals differ by the
+  // Kriging's round-off only.
+  std::printf("tilted plane: largest angle between the normals %.3g rad\n", worst);
+  EXPECT_LT(worst, 1e-8);
+}
+
+// Two planes meeting in a crease along x = 0: flat for x < 0, rising at 55 deg for
+// x > 0. Map resolution 0.05 m: the field is exact (planes reproduced) wherever a query
+// and the samples its Kriging and plane fits reach (2 samples each way) lie on one
+// plane, which holds at the pose centre (0.1, 0) and at its contacts below.
+TerrainMap crease(double t) {
+  return TerrainMap(testing::sampled(-2, -2, 4, 4, 0.05, [t](double x, double) { return std::max(0.0, t * x); }));
+}
+
+TEST(PoseNormal, AcrossACreaseTheContactPlaneIsTheContactsHeightsAndTurnsWithTheHeading) {
+  const double t = std::tan(55.0 * kDeg);
+  const TerrainMap map = crease(t);
+  ASSERT_EQ(map.obstacle_count(), 0u);
+  const GroundNormalField field(map);
+  const PoseNormal kriged(field), contact(field, kScout);
+  const double x = 0.1, y = 0.0;
+  // The centre lies on the 55 deg face: the Kriged normal is that face's.
+  EXPECT_NEAR(std::acos(kriged(x, y, 0.0).z()), 55.0 * kDeg, 1e-9);
+  // Headed along x (uphill): the rear contacts at x = 0.1 - l/2 = -0.149 on the flat
+  // (z = 0), the front ones at 0.349 on the face (z = 0.349 t). The four are coplanar:
+  // slope 0.349 t / l along x, 45.02 deg.
+  const double s0 = t * (x + 0.5 * kScout.l) / kScout.l;
+  const Eigen::Vector3d n0 = contact(x, y, 0.0);
+  EXPECT_NEAR(n0.x(), -s0 / std::hypot(1.0, s0), 1e-9);
+  EXPECT_NEAR(n0.y(), 0.0, 1e-9);
+  EXPECT_NEAR(std::acos(n0.z()), std::atan(s0), 1e-9);
+  // Headed along y (across the fall line): the contacts at x = 0.1 -+ w/2, one side on
+  // the flat, the other at 0.3915 t; slope 0.3915 t / w, 43.84 deg.
+  const double s90 = t * (x + 0.5 * kScout.w) / kScout.w;
+  EXPECT_NEAR(std::acos(contact(x, y, 0.5 * kPi).z()), std::atan(s90), 1e-9);
+  EXPECT_GT(std::atan(s0) - std::atan(s90), 1.0 * kDeg);
+
+  // Eq. 8 on each: at 55 deg no heading is traversable (above 47.5 deg); the contact
+  // plane at heading 0 (45.02 deg) leaves the four sectors a < |phi| < b, phi the angle
+  // from uphill within the plane, a = acos(l / 2L), b = asin(w / 2L), L = h s0.
+  const TraversableOrientation tk(kriged(x, y, 0.0), kScout), tc(n0, kScout);
+  EXPECT_TRUE(tk.none_traversable());
+  ASSERT_FALSE(tc.all_traversable() || tc.none_traversable());
+  const double L = kScout.h * s0;
+  const double a = std::acos(0.5 * kScout.l / L), b = std::asin(0.5 * kScout.w / L);
+  EXPECT_NEAR(a, 44.7 * kDeg, 0.1 * kDeg);
+  EXPECT_NEAR(b, 56.3 * kDeg, 0.1 * kDeg);
+  // Within-plane angle -> world yaw (the heading projected onto the plane, Eq. 9):
+  // tan(yaw) = tan(phi) / cos(xi), gradient towards yaw 0.
+  const double c = 1.0 / std::hypot(1.0, s0);  // cos(xi)
+  const auto world = [c](double phi) { return std::atan2(std::sin(phi), std::cos(phi) * c); };
+  std::vector<std::pair<double, double>> expect{{world(a), world(b)},
+                                                {world(kPi - b), world(kPi - a)},
+                                                {world(-kPi + a), world(-kPi + b)},
+                                                {world(-b), world(-a)}};
+  auto got = tc.intervals();
+  std::sort(got.begin(), got.end());
+  std::sort(expect.begin(), expect.end());
+  ASSERT_EQ(got.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(got[i].first, expect[i].first, 1e-9) << i;
+    EXPECT_NEAR(got[i].second, expect[i].second, 1e-9) << i;
+  }
+  // Uphill (yaw 0) is not traversable; the centre of the nearest sector, headed 0.1
+  // to the left of uphill, is the mean of world(a) and world(b).
+  EXPECT_FALSE(tc.traversable(0.0));
+  EXPECT_NEAR(tc.theta_c(0.1), 0.5 * (world(a) + world(b)), 1e-9);
+  EXPECT_TRUE(tc.traversable(0.5 * (world(a) + world(b))));
+}
+
+TEST(TiltExcessCost, OnTheContactPlaneItsJacobianHasAHeadingPartThatAgreesWithFiniteDifferences) {
+  // Rolling ground: the plane of the contacts changes with the heading.
+  const TerrainMap map(testing::sampled(-4, -4, 8, 8, 0.1, [](double x, double y) {
+    return 0.5 * std::sin(1.3 * x) * std::cos(0.9 * y) + 0.1 * x * x * x / 8.0;
+  }));
+  const GroundNormalField field(map);
+  const PoseNormal contact(field, kScout);
+  const double xi_none = 5.0 * kDeg;
+  const TiltExcessCost cost(contact, xi_none, 3.0);
+  int heading_parts = 0;
+  for (const auto& q : std::vector<std::array<double, 3>>{{0.83, 0.41, 0.3}, {-1.37, 1.12, -1.2}, {1.91, -1.63, 2.4}}) {
+    std::array<double, 3> p = q;
+    const double* pp = p.data();
+    double r = 0, j[3] = {0, 0, 0};
+    double* jp = j;
+    ASSERT_TRUE(cost.Evaluate(&pp, &r, &jp));
+    ASSERT_GT(r, 0.0);
+    // The residual is the contact plane's tilt.
+    EXPECT_NEAR(r, 3.0 * (std::acos(contact(q[0], q[1], q[2]).z()) - xi_none), 1e-12);
+    for (int i = 0; i < 3; ++i) {
+      const double h = 1e-3;
+      std::array<double, 3> pa = q, pb = q;
+      pa[static_cast<std::size_t>(i)] += h;
+      pb[static_cast<std::size_t>(i)] -= h;
+      double ra = 0, rb = 0;
+      const double* ppa = pa.data();
+      const double* ppb = pb.data();
+      ASSERT_TRUE(cost.Evaluate(&ppa, &ra, nullptr));
+      ASSERT_TRUE(cost.Evaluate(&ppb, &rb, nullptr));
+      const double fd = (ra - rb) / (2 * h);
+      EXPECT_NEAR(j[i], fd, 0.05 * std::abs(fd) + 2e-3) << "param " << i;
+    }
+    heading_parts += std::abs(j[2]) > 1e-2;
+  }
+  EXPECT_GT(heading_parts, 0);  // the heading part is there, not a zero that agrees
+  // The midpoint term: the point term at the midpoint and the mean heading.
+  const SegmentTiltExcessCost seg(contact, xi_none, 3.0);
+  const std::array<double, 3> a{0.61, 0.33, 0.2}, b{1.07, 0.52, 0.6};
+  const double* ps[2] = {a.data(), b.data()};
+  double rs = 0;
+  ASSERT_TRUE(seg.Evaluate(ps, &rs, nullptr));
+  EXPECT_NEAR(rs, 3.0 * (std::acos(contact(0.84, 0.425, 0.4).z()) - xi_none), 1e-12);
+  expect_cost_jacobian(seg, a, b, 1, 0.05);
+}
+
+TEST(CapConfig, NormalIsAValidatedChoiceAndThePaperPresetsContactPlane) {
+  CapConfig c;
+  EXPECT_EQ(c.normal, CapNormal::kKriged);
+  EXPECT_EQ(CapConfig::preset("capbench").normal, CapNormal::kKriged);
+  EXPECT_EQ(CapConfig::preset("paper").normal, CapNormal::kContactPlane);
+  c.set("normal", "contact_plane");
+  EXPECT_EQ(c.normal, CapNormal::kContactPlane);
+  try {
+    c.set("normal", "svd");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "cap.normal");
+  }
+  EXPECT_EQ(c.normal, CapNormal::kContactPlane);
+  c.set("preset", "paper");
+  EXPECT_EQ(c.normal, CapNormal::kContactPlane);
+  c.set("normal", "kriged");  // a key after the preset overrides it
+  EXPECT_EQ(c.normal, CapNormal::kKriged);
+  const auto keys = CapConfig::keys();
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "normal"), keys.end());
 }
 
 TEST(CapConfig, SegmentRiseWeightIsValidated) {

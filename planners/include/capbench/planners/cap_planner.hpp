@@ -3,15 +3,18 @@
 // on the ground normal field of the local map, with the capsizing-safety term
 //     f_theta(s_i) = | wrap(theta_i - theta_c(x_i, y_i)) |^2
 // toward the centre theta_c of the nearest traversable heading interval. theta_c
-// depends on the pose position through the normal field; it is held constant while LM
-// runs and recomputed every outer iteration (as TEB does for obstacles), so the term
-// acts on the heading only. Zero where every heading is traversable; where none is,
+// depends on the pose through the ground normal (cap.normal: the field's at the pose
+// position, or the contact plane's at its position and heading); it is held constant
+// while LM runs and recomputed every outer iteration (as TEB does for obstacles), so
+// the term acts on the heading only. Zero where every heading is traversable; where none is,
 // the residual adds a finite constant (none_penalty) to the pull toward the least bad
 // heading, never infinity or NaN.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "capbench/planners/ground_normal_field.hpp"
+#include "capbench/planners/homotopy.hpp"
 #include "capbench/planners/local_goal.hpp"
 #include "capbench/planners/robot_model.hpp"
 #include "capbench/planners/teb_core.hpp"
@@ -24,6 +27,14 @@ class YamlReader;
 // CAP's TEB settings: TebConfig's defaults, solved by BandLm (cap.solver = band_lm; see
 // band_lm.hpp, and results/NOTES.md for the measurements behind the choice).
 TebConfig cap_teb_defaults();
+
+// The ground normal that f_theta (Eq. 8, 20) and the tilt-excess term read at a pose
+// (cap.normal): kKriged, the ground normal field's normal at the pose centre
+// (ground_normal_field.hpp); kContactPlane, the normal of the SVD plane through the
+// four wheel contacts at the pose's heading, their heights from the same field (Eq. 9,
+// se2_to_se3.hpp; PoseNormal in cap_terms.hpp).
+enum class CapNormal { kKriged, kContactPlane };
+const std::vector<std::pair<CapNormal, std::string>>& cap_normal_names();
 
 struct CapConfig {
   // "capbench" (the defaults below) or "paper": the paper's form of CAP (preset()).
@@ -58,8 +69,19 @@ struct CapConfig {
   // false (default): at the poses only, as the paper writes Eq. 19. Off by default: no
   // measured gain, twice the solve time (results/NOTES.md).
   bool segment_terms = false;
+  // Which normal classifies a pose's headings (CapNormal above). kKriged (capbench's
+  // default) reads the field at the pose centre, whatever the heading; kContactPlane
+  // (the paper preset) is Eq. 9's plane of the contacts: it depends on the heading, so
+  // each outer iteration takes it at the pose's current heading and holds it, with
+  // theta_c, while LM runs. The tilt-excess term and the segment midpoints read the same
+  // normal; the segment-rise term reads heights only and is the same for both.
+  CapNormal normal = CapNormal::kKriged;
   // The local goal (local_goal.hpp): TEB's, on the global path where there is one.
   LocalGoalConfig goal;
+  // Homotopy-class planning (homotopy.hpp), as the TEB baseline: the same bands and
+  // selection, each band optimised with the capsizing hook (cap.homotopy_classes = 1:
+  // one band).
+  HomotopyConfig homotopy;
 
   // The robot model [w, l, h] the planner uses: "contact" (the robot file's contact
   // rectangle) or "paper" (the paper's body size; robot_model.hpp).
@@ -68,7 +90,8 @@ struct CapConfig {
   // "capbench": the defaults above. "paper": CAP as the paper writes it, on TEB's own
   // weights (TebPlannerConfig's: velocity 2, acceleration 1) and solver: Eq. 8 exactly
   // (tip_margin 0), f_theta alone (no tilt-excess or segment-rise term, our
-  // additions), the contact model (cap.model = paper gives the paper's body size).
+  // additions), the contact-plane normal of Eq. 9 (normal = contact_plane), the
+  // contact model (cap.model = paper gives the paper's body size).
   // Throws InputError("<cli>", "cap.preset", ...) for another name.
   static CapConfig preset(const std::string& name);
   static std::vector<std::string> preset_names() { return {"capbench", "paper"}; }
@@ -124,11 +147,13 @@ class CapPlanner final : public LocalPlanner {
   // local_goal.hpp when it lay beyond the lookahead or the map.
   const Pose2& local_goal() const { return local_goal_; }
   bool goal_clamped() const { return goal_clamped_; }
+  // Every band of the last plan (homotopy.hpp) and the selected one.
+  const HomotopyPlanner& homotopy() const { return homotopy_; }
 
  private:
   RobotModel model_;
   CapConfig cfg_;
-  TebCore core_;
+  HomotopyPlanner homotopy_;
   std::vector<CapPoseInfo> diag_;
   double field_ms_ = 0.0, solve_ms_ = 0.0;
   Pose2 local_goal_;

@@ -13,13 +13,40 @@
 // Ceres: for the planner's sources and its tests.
 #include <ceres/sized_cost_function.h>
 
+#include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "capbench/planners/ground_normal_field.hpp"
+#include "capbench/planners/robot_model.hpp"
 #include "capbench/planners/teb_terms.hpp"
 
 namespace capbench {
+
+// The ground normal that f_Theta's classification and the tilt-excess term read at a
+// pose [x, y, yaw] (cap.normal). Built from the field alone: the Kriged normal at
+// (x, y), whatever the heading (cap.normal = kriged). Built with a robot model: Eq. 9's
+// normal, the SVD plane through the model's four contacts (l along the heading, w
+// across) at heading yaw, each contact's height the field's Kriged height
+// (map_se2_to_se3 in se2_to_se3.hpp; cap.normal = contact_plane). On a plane the two
+// agree (the field reproduces planes); where the ground bends within the contact
+// rectangle they differ, and the contact plane depends on the heading.
+class PoseNormal {
+ public:
+  explicit PoseNormal(const GroundNormalField& field) : field_(&field) {}
+  PoseNormal(const GroundNormalField& field, const RobotModel& contacts) : field_(&field), contacts_(contacts) {}
+  // Unit, z > 0.
+  Eigen::Vector3d operator()(double x, double y, double yaw) const;
+  bool heading_dependent() const { return contacts_.has_value(); }
+  const GroundNormalField& field() const { return *field_; }
+  // The contact model (heading_dependent() only).
+  const RobotModel& contacts() const { return *contacts_; }
+
+ private:
+  const GroundNormalField* field_;
+  std::optional<RobotModel> contacts_;
+};
 
 // f_Theta, Eq. 20 (\label{eq: cap_constraint}; weighted by gamma_Theta = cap.w_capsize in Eq. 19): the capsizing-
 // safety term |wrap(theta - theta_c)|^2 toward the centre theta_c of the nearest
@@ -56,22 +83,26 @@ class CapsizeCost final : public ceres::SizedCostFunction<2, 3> {
   CapsizeTerm f_;
 };
 
-// The tilt-excess residual s * max(0, xi(x, y) - xi_none) of one pose [x, y, yaw],
-// xi from the ground normal field, with its Jacobian by central differences.
+// The tilt-excess residual s * max(0, xi(x, y, yaw) - xi_none) of one pose [x, y, yaw],
+// xi the tilt of the PoseNormal (the Kriged normal: no heading dependence; the contact
+// plane: a function of the heading too), with its Jacobian by central differences.
 class TiltExcessCost final : public ceres::SizedCostFunction<1, 3> {
  public:
   TiltExcessCost(const GroundNormalField& field, double xi_none, double s)
-      : field_(field), xi_none_(xi_none), s_(s), step_(0.5 * field.geometry().resolution) {}
+      : TiltExcessCost(PoseNormal(field), xi_none, s) {}
+  TiltExcessCost(const PoseNormal& normal, double xi_none, double s);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
-  double tilt(double x, double y) const;
+  double tilt(double x, double y, double yaw) const;
 
  private:
-  const GroundNormalField& field_;
-  double xi_none_, s_, step_;
+  PoseNormal normal_;
+  // [m] the position step; [rad] the heading step, which moves the contacts' corners by
+  // about the position step (contact plane only).
+  double xi_none_, s_, step_, yaw_step_;
   // The last evaluation (not thread-safe: one cost function per residual block, and
   // the planner's solver is single-threaded).
   mutable bool memo_valid_ = false, memo_has_j_ = false;
-  mutable double memo_x_ = 0, memo_y_ = 0, memo_r_ = 0, memo_j_[2] = {0, 0};
+  mutable double memo_x_ = 0, memo_y_ = 0, memo_yaw_ = 0, memo_r_ = 0, memo_j_[3] = {0, 0, 0};
 };
 
 // Segment terms. The band's poses lie 0.2-0.5 m apart, and terms evaluated only at
@@ -80,10 +111,12 @@ class TiltExcessCost final : public ceres::SizedCostFunction<1, 3> {
 // rise, which the robot then drove and tipped on). These evaluate the same terms at
 // the midpoint of each segment a -> b, heading the mean of the two headings.
 
-// Tilt excess at the midpoint of a -> b; each pose gets half of the midpoint's gradient.
+// Tilt excess at the midpoint of a -> b, heading the mean of the two (which matters for
+// the contact plane only); each pose gets half of the midpoint's gradient.
 class SegmentTiltExcessCost final : public ceres::SizedCostFunction<1, 3, 3> {
  public:
   SegmentTiltExcessCost(const GroundNormalField& field, double xi_none, double s) : point_(field, xi_none, s) {}
+  SegmentTiltExcessCost(const PoseNormal& normal, double xi_none, double s) : point_(normal, xi_none, s) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
