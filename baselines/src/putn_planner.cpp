@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "capbench/baselines/global_sources.hpp"
 #include "capbench/baselines/teb_planner.hpp"
@@ -14,6 +15,11 @@
 #include "capbench/worlds/rng.hpp"
 
 namespace capbench {
+
+std::pair<double, double> putn_imu_terrain_factors(const RobotState& s) {
+  return {std::cos(s.pitch * std::cos(s.pose.yaw) - s.roll * std::sin(s.pose.yaw)),
+          std::cos(s.pitch * std::sin(s.pose.yaw) + s.roll * std::cos(s.pose.yaw))};
+}
 
 namespace {
 
@@ -26,11 +32,31 @@ double slope_along(const TerrainMap& map, double x, double y, double yaw) {
 
 // The NMPC's residuals over the stacked inputs u = (v_0, omega_0, ..., v_{N-1},
 // omega_{N-1}), by single shooting through the terrain-projected unicycle.
+// The factors (c_x, c_y) on the unicycle's velocity (PutnNmpcConfig::terrain) at a
+// predicted pose; `imu` holds PUTN's constant factors for kImu.
+struct TerrainFactors {
+  PutnNmpcConfig::Terrain terrain = PutnNmpcConfig::Terrain::kMap;
+  double imu_cx = 1.0, imu_cy = 1.0;
+  std::pair<double, double> at(const TerrainMap& map, double x, double y, double yaw) const {
+    if (terrain == PutnNmpcConfig::Terrain::kImu) return {imu_cx, imu_cy};
+    const double c = std::cos(slope_along(map, x, y, yaw));
+    return {c, c};
+  }
+};
+
+TerrainFactors terrain_factors(const PutnNmpcConfig& c, const RobotState& s) {
+  TerrainFactors f;
+  f.terrain = c.terrain;
+  std::tie(f.imu_cx, f.imu_cy) = putn_imu_terrain_factors(s);
+  return f;
+}
+
 struct NmpcCost {
   const TerrainMap* map;
   PutnNmpcConfig c;
   Pose2 start;
   std::vector<Pose2> ref;  // r_1..r_N
+  TerrainFactors tf;
   int num_residuals() const { return 3 * c.horizon + 2 * c.horizon + 2 * (c.horizon - 1); }
 
   bool operator()(double const* const* params, double* r) const {
@@ -42,9 +68,9 @@ struct NmpcCost {
     int j = 0;
     for (int k = 0; k < n; ++k) {
       const double v = u[2 * k], w = u[2 * k + 1];
-      const double cphi = std::cos(slope_along(*map, x, y, yaw));
-      x += T * v * cphi * std::cos(yaw);
-      y += T * v * cphi * std::sin(yaw);
+      const auto [cx, cy] = tf.at(*map, x, y, yaw);
+      x += T * v * cx * std::cos(yaw);
+      y += T * v * cy * std::sin(yaw);
       yaw += T * w;
       r[j++] = sqx * (x - ref[static_cast<std::size_t>(k)].x);
       r[j++] = sqy * (y - ref[static_cast<std::size_t>(k)].y);
@@ -65,15 +91,15 @@ struct NmpcCost {
   }
 };
 
-std::vector<Pose2> simulate(const TerrainMap& map, const PutnNmpcConfig& c, const Pose2& start,
-                            const std::vector<double>& u) {
+std::vector<Pose2> simulate(const TerrainMap& map, const PutnNmpcConfig& c, const TerrainFactors& tf,
+                            const Pose2& start, const std::vector<double>& u) {
   std::vector<Pose2> out{start};
   double x = start.x, y = start.y, yaw = start.yaw;
   for (int k = 0; k < c.horizon; ++k) {
     const double v = u[static_cast<std::size_t>(2 * k)], w = u[static_cast<std::size_t>(2 * k + 1)];
-    const double cphi = std::cos(slope_along(map, x, y, yaw));
-    x += c.dt * v * cphi * std::cos(yaw);
-    y += c.dt * v * cphi * std::sin(yaw);
+    const auto [cx, cy] = tf.at(map, x, y, yaw);
+    x += c.dt * v * cx * std::cos(yaw);
+    y += c.dt * v * cy * std::sin(yaw);
     yaw += c.dt * w;
     out.push_back({x, y, wrap_angle(yaw)});
   }
@@ -99,6 +125,10 @@ void PutnNmpcConfig::fields(settings::Visitor& v) {
   v.number("alpha_max", alpha_max, above("rad/s^2", 0, inf, "NMPC angular acceleration bound between input steps"));
   v.number("rate_weight", rate_weight, closed("", 0, inf, "weight of the input-rate hinge beyond u_0"));
   v.integer("nmpc_max_iterations", max_iterations, closed("", 1, inf, "Ceres iterations per NMPC solve"));
+  static const std::vector<std::pair<Terrain, std::string>> terrains = {{Terrain::kMap, "map"}, {Terrain::kImu, "imu"}};
+  settings::enumeration(v, "nmpc_terrain", terrain, terrains,
+                        settings::described("terrain in the NMPC model: the mapped slope at each predicted pose "
+                                            "(map) or PUTN's current IMU attitude held over the horizon (imu)"));
 }
 
 PfRrtConfig PutnConfig::tree_defaults(const std::string& preset) {
@@ -325,7 +355,8 @@ PlanResult PutnPlanner::plan(const PlanningProblem& pb) {
     w = k == 0 ? std::clamp(w, w_lo, std::max(w_lo, w_hi)) : std::clamp(w, -c.omega_max, c.omega_max);
   }
 
-  auto* cost = new NmpcCost{&map, c, robot, ref_};
+  const TerrainFactors tf = terrain_factors(c, pb.state);
+  auto* cost = new NmpcCost{&map, c, robot, ref_, tf};
   const int nres = cost->num_residuals();
   auto* fn = new ceres::DynamicNumericDiffCostFunction<NmpcCost, ceres::CENTRAL>(cost);
   fn->AddParameterBlock(2 * n);
@@ -356,7 +387,7 @@ PlanResult PutnPlanner::plan(const PlanningProblem& pb) {
   }
   u_ = u;
   last_t_ = pb.state.t;
-  res.trajectory.poses = simulate(map, c, robot, u);
+  res.trajectory.poses = simulate(map, c, tf, robot, u);
   res.trajectory.dt.assign(static_cast<std::size_t>(n), c.dt);
   res.status = PlanStatus::kOk;
   return res;

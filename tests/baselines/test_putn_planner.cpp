@@ -2,6 +2,8 @@
 // global path), on a slope (terrain-projected dynamics) and on forest's default task.
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <cmath>
 
 #include "../planners/plane_map.hpp"
@@ -157,6 +159,35 @@ TEST(PutnPlanner, SlopeProjectsTheSpeed) {
   EXPECT_GT(v0, 0.3);
 }
 
+// nmpc_terrain = imu (PUTN's MPC.py): the factors come from the robot's attitude and
+// heading, not from the map: on the same 20 deg plane with the IMU reading 0.1 rad of
+// pitch the plane speed is v cos(0.1).
+TEST(PutnPlanner, ImuTerrainUsesTheCurrentAttitude) {
+  RobotState s;
+  s.pitch = 0.3;
+  s.roll = 0.1;
+  auto [cx, cy] = putn_imu_terrain_factors(s);  // yaw 0
+  EXPECT_NEAR(cx, std::cos(0.3), 1e-15);
+  EXPECT_NEAR(cy, std::cos(0.1), 1e-15);
+  s.pose.yaw = M_PI / 2;
+  std::tie(cx, cy) = putn_imu_terrain_factors(s);
+  EXPECT_NEAR(cx, std::cos(0.1), 1e-12);
+  EXPECT_NEAR(cy, std::cos(0.3), 1e-12);
+
+  const TerrainMap map = testing::plane_map(20.0 * M_PI / 180.0, 0.0, -4, -4, 12, 8);
+  PutnConfig c;
+  c.set("nmpc_terrain", "imu");
+  PutnPlanner putn(RobotSpec{}, c);
+  PlanningProblem pb = problem(map, 6.0, 0.0);
+  pb.state.v = 0.6;
+  pb.state.pitch = 0.1;
+  const PlanResult r = putn.plan(pb);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const double dx = r.trajectory.poses[1].x - r.trajectory.poses[0].x;
+  EXPECT_NEAR(dx / 0.2, putn.inputs()[0] * std::cos(0.1), 1e-6);
+  EXPECT_THROW(c.set("nmpc_terrain", "lidar"), InputError);
+}
+
 TEST(PutnPlanner, ForestDefaultTaskWithGlobalPath) {
   const World w = load_world(CAPBENCH_SOURCE_DIR "/worlds/forest.yaml");
   const TerrainMap world_map(w.mapped_heights());
@@ -203,7 +234,7 @@ TEST(PutnPlanner, DeterministicAndConfigErrors) {
 TEST(PutnPlanner, SettingsDeclareEveryFieldAndRoundTrip) {
   PutnConfig c;
   const auto keys = settings::keys(settings::of(c), "");
-  EXPECT_EQ(keys.size(), 3u + 13u + 8u + 1u + 35u);  // gpr, nmpc, own, seed, tree
+  EXPECT_EQ(keys.size(), 3u + 14u + 8u + 1u + 35u);  // gpr, nmpc, own, seed, tree
   for (const char* k : {"gpr_length_scale", "nmpc_horizon", "q_yaw", "nmpc_max_iterations", "v_ref_min", "seed",
                         "tree.iterations", "tree.check_resolution_m", "tree.grid_neighbours",
                         "tree.traversability.w_slope_per_deg"})

@@ -32,6 +32,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "capbench/baselines/gpr.hpp"
@@ -54,12 +55,23 @@ struct PutnNmpcConfig {
   double alpha_max = 1.0;  // [rad/s^2]
   double rate_weight = 100.0;  // weight of the input-rate hinge beyond u_0
   int max_iterations = 20;     // Ceres iterations per solve (a count, so results repeat)
+  // The terrain in the NMPC's model x' = v cos(theta) c_x, y' = v sin(theta) c_y:
+  // kMap (default), c_x = c_y = cos of the mapped slope along the heading at each
+  // predicted pose; kImu, PUTN's MPC.py: c_x = cos(pitch cos(yaw) - roll sin(yaw)),
+  // c_y = cos(pitch sin(yaw) + roll cos(yaw)) from the robot's current attitude and
+  // heading, held over the horizon.
+  enum class Terrain { kMap, kImu };
+  Terrain terrain = Terrain::kMap;
 
   // Every field above, once (settings.hpp), under PUTN's flat keys: nmpc_horizon,
   // nmpc_dt, q_x, q_y, q_yaw, r_v, r_omega, v_max, omega_max, a_max, alpha_max,
-  // rate_weight, nmpc_max_iterations.
+  // rate_weight, nmpc_max_iterations, nmpc_terrain.
   void fields(settings::Visitor& v);
 };
+
+// PUTN's terrain factors (c_x, c_y) for PutnNmpcConfig::Terrain::kImu (MPC.py):
+// cos(pitch cos(yaw) - roll sin(yaw)) and cos(pitch sin(yaw) + roll cos(yaw)).
+std::pair<double, double> putn_imu_terrain_factors(const RobotState& state);
 
 struct PutnConfig {
   // PF-RRT* of `preset` (PfRrtConfig::preset) with a smaller budget for 10 Hz
