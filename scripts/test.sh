@@ -4,6 +4,9 @@
 #   ci    the suite with warnings as errors (build/ci)
 #   asan  the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
 #         (build/asan)
+#   slurm scripts/slurm-test.sh: a one-node Slurm cluster started here runs the smoke
+#         experiment as a job array with a dependent merge, checked against a local
+#         run (needs the ci stage's binary; installs slurm-wlm and munge).
 #   fuzz  every libFuzzer target (clang, build/fuzz), the experiment loader's included:
 #         scripts/fuzz.sh fuzzes each for CAPBENCH_FUZZ_SECONDS (default 30).
 # CAPBENCH_STAGES="ci asan" picks stages; CAPBENCH_PRESET=NAME runs that one preset's
@@ -12,7 +15,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 
-stages=${CAPBENCH_STAGES:-"ci asan fuzz"}
+stages=${CAPBENCH_STAGES:-"ci slurm asan fuzz"}
 if [ -n "${CAPBENCH_PRESET:-}" ]; then stages="$CAPBENCH_PRESET"; fi
 
 # Sanitizer reports end the process with an error; a leak report too (exit code 23).
@@ -38,6 +41,10 @@ for stage in $stages; do
       # replayed by ctest in the stages above.
       cmake --build build/fuzz -j2 --target capbench_fuzzers_all
       bash scripts/fuzz.sh build/fuzz "${CAPBENCH_FUZZ_SECONDS:-30}"
+      ;;
+    slurm)
+      [ -x build/ci/experiments/capbench ] || { cmake --preset ci && cmake --build --preset ci -j2 --target capbench; }
+      bash scripts/slurm-test.sh build/ci/experiments/capbench experiments/smoke.yaml 3
       ;;
     asan)
       cmake --preset asan
