@@ -175,3 +175,102 @@ TEST(Generators, GridLimitsAreCheckedBeforeSampling) {
   EXPECT_EQ(field("{generator: forest, size: [2000, 2000], resolutoin: 0.1}"), "terrain.resolutoin");
   EXPECT_EQ(field("{generator: plane, size: [100, 100], resolution: 0.1}"), "(accepted)");
 }
+
+// ---- the suite's families: craters, ridges, terraces ----------------------------
+
+namespace {
+// The lowest and highest sample, and the steepest sample slope [deg] (Heightfield's
+// gradient), over the whole grid.
+struct Extremes {
+  double z_min = 1e9, z_max = -1e9, slope_deg = 0.0, x_min = 0.0, y_min = 0.0;
+};
+Extremes extremes(const Heightfield& h) {
+  Extremes e;
+  const auto& g = h.geometry();
+  for (int j = 1; j + 1 < g.ny; ++j)
+    for (int i = 1; i + 1 < g.nx; ++i) {
+      const double x = g.x_of(i), y = g.y_of(j), z = h.height(x, y);
+      if (z < e.z_min) e.z_min = z, e.x_min = x, e.y_min = y;
+      e.z_max = std::max(e.z_max, z);
+      e.slope_deg = std::max(e.slope_deg, h.slope_rad(x, y) * 180 / M_PI);
+    }
+  return e;
+}
+}  // namespace
+
+TEST(Generators, CraterIsAParabolicBowlWithItsRim) {
+  // One crater of radius 3 m, no noise: the bowl -d (1 - r^2/R^2) reaches its depth d at
+  // the centre and the slope atan(2 d / R) at the lip; d is the nominal 0.6 m times a
+  // draw in [0.7, 1].
+  const auto t = gen("{generator: craters, size: [16, 16], resolution: 0.05, seed: 2, craters: 1, crater_radius: [3, 3], "
+                     "crater_depth: 0.6, rim_height: 0, potholes: 0, undulation: 0, roughness: 0}");
+  const Extremes e = extremes(t.ground);
+  const double d = -e.z_min;
+  EXPECT_GE(d, 0.42 - 1e-3);
+  EXPECT_LE(d, 0.6 + 1e-9);
+  EXPECT_NEAR(e.z_max, 0.0, 1e-12);
+  EXPECT_NEAR(e.slope_deg, std::atan(2 * d / 3.0) * 180 / M_PI, 1.0);
+  // Circular: at r = R from the deepest sample the bowl is back at 0, half-way at 3/4 d.
+  EXPECT_NEAR(t.ground.height(e.x_min + 3.0, e.y_min), 0.0, 0.01);
+  EXPECT_NEAR(t.ground.height(e.x_min, e.y_min - 1.5), -0.75 * d, 0.01);
+  // The rim adds its height at the lip, where the bowl is 0.
+  const auto rimmed = gen("{generator: craters, size: [16, 16], resolution: 0.05, seed: 2, craters: 1, "
+                          "crater_radius: [3, 3], rim_height: 0.2, potholes: 0, undulation: 0, roughness: 0}");
+  EXPECT_NEAR(extremes(rimmed.ground).z_max, 0.2, 1e-3);
+  // Deterministic by seed.
+  const auto a = gen("{generator: craters, size: [12, 12], resolution: 0.2, seed: 7}");
+  const auto b = gen("{generator: craters, size: [12, 12], resolution: 0.2, seed: 7}");
+  const auto c = gen("{generator: craters, size: [12, 12], resolution: 0.2, seed: 8}");
+  EXPECT_EQ(a.ground.data(), b.ground.data());
+  EXPECT_NE(a.ground.data(), c.ground.data());
+}
+
+TEST(Generators, RidgeFlanksAndPassesHaveTheirDesignedSlopeAndDepth) {
+  // Ridges every 6 m from x = 3, 1.2 m high, half-width 1.8 m: the crest is at 1.2 m and
+  // the flank's steepest slope is atan(4/3 x 1.2 / 1.8) = 41.6 deg.
+  const auto t = gen("{generator: ridges, size: [18, 12], resolution: 0.05, seed: 3, ridge_spacing: 6, "
+                     "ridge_height: 1.2, ridge_half_width: 1.8, ravine_depth: 0, passes: 0, undulation: 0, roughness: 0}");
+  EXPECT_NEAR(t.ground.height(3.0, 6.0), 1.2, 1e-9);
+  EXPECT_NEAR(t.ground.height(9.0, 2.0), 1.2, 1e-9);
+  EXPECT_NEAR(t.ground.height(6.0, 6.0), 0.0, 1e-9);
+  EXPECT_NEAR(extremes(t.ground).slope_deg, std::atan(4.0 / 3.0 * 1.2 / 1.8) * 180 / M_PI, 0.5);
+  // One pass per ridge lowers the crest by 85 %: somewhere along the crest line x = 3 the
+  // height is 0.18 m, elsewhere 1.2 m.
+  const auto p = gen("{generator: ridges, size: [18, 12], resolution: 0.05, seed: 3, ridge_spacing: 6, "
+                     "ridge_height: 1.2, ridge_half_width: 1.8, ravine_depth: 0.4, passes: 1, undulation: 0, roughness: 0}");
+  double lo = 1e9, hi = -1e9;
+  for (double y = 0.0; y <= 12.0; y += 0.05) {
+    lo = std::min(lo, p.ground.height(3.0, y));
+    hi = std::max(hi, p.ground.height(3.0, y));
+  }
+  EXPECT_NEAR(lo, 1.2 * 0.15, 1e-9);
+  EXPECT_NEAR(hi, 1.2, 1e-9);
+  // The ravine between two ridges: 0.4 m deep at its floor, x = 6.
+  EXPECT_NEAR(p.ground.height(6.0, 6.0), -0.4, 1e-9);
+}
+
+TEST(Generators, TerracesRiseByTheirStepOnFacesOfTheirRun) {
+  // Treads 3 m wide rising 0.3 m on faces of 0.4 m run (no jitter): tread k at 0.3 k m;
+  // the quintic face's steepest slope is atan(15/8 x 0.3 / 0.4) = 54.6 deg.
+  const auto t = gen("{generator: terraces, size: [15, 4], resolution: 0.02, seed: 1, terrace_width: 3, "
+                     "step_height: 0.3, step_run: 0.4, jitter: 0, undulation: 0, roughness: 0}");
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(t.ground.height(1.5 + 3.0 * k, 2.0), 0.3 * k, 1e-12) << k;
+  EXPECT_NEAR(t.ground.height(3.2, 2.0), 0.15, 1e-12);  // mid-face
+  EXPECT_NEAR(extremes(t.ground).slope_deg, std::atan(15.0 / 8.0 * 0.3 / 0.4) * 180 / M_PI, 0.5);
+}
+
+TEST(Generators, FamilyKeysAreValidatedWithTheirNames) {
+  const auto field_of = [](const std::string& yaml) {
+    try {
+      gen(yaml);
+    } catch (const InputError& e) {
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(field_of("{generator: craters, size: [10, 10], crater_radius: [3, 1]}"), "terrain.crater_radius");
+  EXPECT_EQ(field_of("{generator: ridges, size: [10, 10], ridge_spacing: 2, ridge_half_width: 1.5}"),
+            "terrain.ridge_half_width");
+  EXPECT_EQ(field_of("{generator: terraces, size: [10, 10], terrace_width: 1, step_run: 2}"), "terrain.step_run");
+  EXPECT_EQ(field_of("{generator: terraces, size: [10, 10], stairs: 3}"), "terrain.stairs");
+}

@@ -432,9 +432,214 @@ GeneratedTerrain make_forest(const YamlReader& r, double sx, double sy, double r
   return out;
 }
 
+// ---- craters, ridges, terraces (the suite's families) --------------------------
+// Each is a designed feature field on undulating ground: parameters that set its
+// difficulty, a closed-form profile per feature (arithmetic and sqrt only, as above),
+// and the seed for placement and noise. `undulation` [m] and `roughness` [m] add fbm
+// of wavelength `wavelength` [m] and 0.5 m; both 0 leave the designed profile alone.
+
+// The fbm ground shared by the three families.
+struct Ground {
+  double undulation = 0.3, wavelength = 8.0, roughness = 0.02;
+  std::uint64_t seed = 0;
+  double at(double x, double y) const {
+    double z = 0.0;
+    if (undulation > 0.0) z += undulation * fbm(x, y, wavelength, 3, seed);
+    if (roughness > 0.0) z += roughness * fbm(x, y, 0.5, 2, Rng::mix(seed, 0x726f756768ull));
+    return z;
+  }
+};
+
+Ground read_ground(const YamlReader& r, std::uint64_t seed) {
+  Ground g;
+  g.undulation = r.get_double("undulation", g.undulation);
+  g.wavelength = r.get_double("wavelength", g.wavelength);
+  g.roughness = r.get_double("roughness", g.roughness);
+  if (!(g.undulation >= 0.0)) r.fail("undulation", "must be >= 0");
+  if (!(g.roughness >= 0.0)) r.fail("roughness", "must be >= 0");
+  require_positive(r, "wavelength", g.wavelength);
+  g.seed = Rng::mix(seed, 0x67726f756e64ull);
+  return g;
+}
+
+// A crater of depth d and radius R: the parabolic bowl -d (1 - u^2), u = r / R, whose
+// wall reaches the slope 2 d / R at the lip, and a rim of height h, h (1 - ((u - 1) / w)^2)^3
+// for |u - 1| < w (w = rim_width / R). Potholes are small craters without a rim.
+double crater(double dx, double dy, double radius, double depth, double rim, double rim_w) {
+  const double u2 = (dx * dx + dy * dy) / (radius * radius);
+  double z = u2 < 1.0 ? -depth * (1.0 - u2) : 0.0;
+  if (rim > 0.0) {
+    const double q = (std::sqrt(u2) - 1.0) / rim_w;
+    if (q * q < 1.0) {
+      const double t = 1.0 - q * q;
+      z += rim * t * t * t;
+    }
+  }
+  return z;
+}
+
+struct CraterSpec {
+  double x, y, radius, depth, rim;
+};
+
+GeneratedTerrain make_craters(const YamlReader& r, double sx, double sy, double res, std::uint64_t seed) {
+  const int count = r.get_int("craters", 6);
+  std::vector<double> radius = {1.5, 3.0};  // [min, max] m
+  if (r.has("crater_radius")) radius = r.get_doubles("crater_radius", 2, 2);
+  else r.mark_used("crater_radius");
+  const double depth = r.get_double("crater_depth", 0.6);
+  const double rim = r.get_double("rim_height", 0.2);
+  const double rim_width = r.get_double("rim_width", 0.8);
+  const int potholes = r.get_int("potholes", 30);
+  const double pothole_depth = r.get_double("pothole_depth", 0.12);
+  const double pothole_radius = r.get_double("pothole_radius", 0.4);
+  const Ground ground = read_ground(r, seed);
+  require_count(r, "craters", count, kMaxFeatures);
+  require_count(r, "potholes", potholes, kMaxFeatures);
+  if (!(radius[0] > 0.0 && radius[1] >= radius[0])) r.fail("crater_radius", "must be [min, max] with 0 < min <= max");
+  if (!(depth >= 0.0)) r.fail("crater_depth", "must be >= 0");
+  if (!(rim >= 0.0)) r.fail("rim_height", "must be >= 0");
+  require_positive(r, "rim_width", rim_width);
+  if (!(pothole_depth >= 0.0)) r.fail("pothole_depth", "must be >= 0");
+  require_positive(r, "pothole_radius", pothole_radius);
+  r.finish();
+  check_grid(r, sx, sy, res);
+
+  // Craters apart from each other (their rims do not overlap), potholes anywhere.
+  Rng rng(Rng::mix(seed, 0x637261746572ull));
+  std::vector<CraterSpec> craters;
+  for (int tries = 0; static_cast<int>(craters.size()) < count && tries < 20 * (count + 1); ++tries) {
+    const double rad = rng.uniform(radius[0], radius[1]);
+    const double reach = rad + rim_width;
+    if (2 * reach >= std::min(sx, sy)) continue;
+    const double x = rng.uniform(reach, sx - reach), y = rng.uniform(reach, sy - reach);
+    bool apart = true;
+    for (const CraterSpec& c : craters)
+      if (dist(x - c.x, y - c.y) < reach + c.radius + rim_width) apart = false;
+    if (apart) craters.push_back({x, y, rad, depth * rng.uniform(0.7, 1.0), rim});
+  }
+  std::vector<BumpSpec> holes;
+  for (int k = 0; k < potholes; ++k)
+    holes.push_back({rng.uniform(0, sx), rng.uniform(0, sy), pothole_radius * rng.uniform(0.6, 1.4),
+                     pothole_depth * rng.uniform(0.5, 1.0)});
+  const BumpRows hole_rows(holes);
+  // The craters that can reach a row (BumpRows on their reach), so that a sample costs
+  // the same however many craters the scene has.
+  std::vector<BumpSpec> reach_specs;
+  for (const CraterSpec& c : craters) reach_specs.push_back({c.x, c.y, c.radius + rim_width, 0.0});
+  const BumpRows crater_rows(reach_specs);
+  auto f = [&](double x, double y) {
+    double z = ground.at(x, y);
+    for (const std::size_t k : crater_rows.near(y)) {
+      const CraterSpec& c = craters[k];
+      const double dx = x - c.x, dy = y - c.y, reach = c.radius + rim_width;
+      if (dx * dx + dy * dy < reach * reach) z += crater(dx, dy, c.radius, c.depth, c.rim, rim_width / c.radius);
+    }
+    return add_bumps(z, hole_rows, x, y, -1);
+  };
+  GeneratedTerrain out;
+  out.ground = sample_fn(f, sx, sy, res, r.file());
+  return out;
+}
+
+// Ridges across the x axis (crests along y) every `ridge_spacing` [m], each of height
+// H and half-width b with flank() profiles (steepest slope 4/3 H / b); between two
+// ridges a ravine of depth `ravine_depth`, the same profile downwards. Every ridge has
+// `passes` notches (at random y) of width `pass_width` [m] that lower its crest by
+// `pass_depth` (a fraction of H): the narrow passes.
+GeneratedTerrain make_ridges(const YamlReader& r, double sx, double sy, double res, std::uint64_t seed) {
+  const double spacing = r.get_double("ridge_spacing", 6.0);
+  const double height = r.get_double("ridge_height", 1.2);
+  const double half = r.get_double("ridge_half_width", 1.8);
+  const double ravine = r.get_double("ravine_depth", 0.4);
+  const int passes = r.get_int("passes", 1);
+  const double pass_width = r.get_double("pass_width", 1.6);
+  const double pass_depth = r.get_double("pass_depth", 0.85);
+  const double first = r.get_double("first_ridge_x", spacing / 2);
+  const Ground ground = read_ground(r, seed);
+  if (!(spacing >= 2 * res)) r.fail("ridge_spacing", "must be at least two cells (2 x resolution)");
+  if (!(height >= 0.0)) r.fail("ridge_height", "must be >= 0");
+  require_positive(r, "ridge_half_width", half);
+  if (!(2 * half <= spacing)) r.fail("ridge_half_width", "must be at most half of ridge_spacing");
+  if (!(ravine >= 0.0)) r.fail("ravine_depth", "must be >= 0");
+  require_count(r, "passes", passes, 100);
+  require_positive(r, "pass_width", pass_width);
+  if (!(pass_depth >= 0.0 && pass_depth <= 1.0)) r.fail("pass_depth", "must be in [0, 1]");
+  r.finish();
+  check_grid(r, sx, sy, res);
+
+  Rng rng(Rng::mix(seed, 0x7269646765ull));
+  const int ridges = static_cast<int>(std::floor((sx - first) / spacing)) + 1;
+  std::vector<std::vector<double>> pass_y(static_cast<std::size_t>(std::max(ridges, 0)));
+  for (auto& ys : pass_y)
+    for (int k = 0; k < passes; ++k) ys.push_back(rng.uniform(pass_width, sy - pass_width));
+  auto f = [&](double x, double y) {
+    double z = ground.at(x, y);
+    // The nearest crest and the nearest ravine floor (half-way between crests).
+    const double rel = (x - first) / spacing;
+    const long k = std::lround(rel);
+    const double dc = std::fabs(x - (first + k * spacing));
+    if (k >= 0 && k < ridges && dc < half) {
+      double crest = height;
+      for (double py : pass_y[static_cast<std::size_t>(k)]) {
+        const double t = std::fabs(y - py) / (pass_width / 2);
+        if (t < 2.0) crest -= pass_depth * height * flank(t - 1.0);  // flat notch of pass_width, then its flanks
+      }
+      crest = std::max(crest, (1.0 - pass_depth) * height);  // overlapping passes cut no deeper
+      z += crest * flank(dc / half);
+    }
+    const double floor_rel = rel - 0.5;
+    const long m = std::lround(floor_rel);
+    const double dr = std::fabs(x - (first + (m + 0.5) * spacing));
+    const double ravine_half = spacing / 2 - half;
+    if (ravine > 0.0 && ravine_half > 0.0 && dr < ravine_half) z -= ravine * flank(dr / ravine_half);
+    return z;
+  };
+  GeneratedTerrain out;
+  out.ground = sample_fn(f, sx, sy, res, r.file());
+  return out;
+}
+
+// Terraces along x: level treads `terrace_width` [m] wide, each `step_height` [m]
+// above the one before, joined by a face of horizontal run `step_run` [m] with the
+// quintic profile (steepest slope 15/8 step_height / step_run, mid-face); `jitter`
+// moves each face by up to that fraction of the tread at random, so treads differ.
+GeneratedTerrain make_terraces(const YamlReader& r, double sx, double sy, double res, std::uint64_t seed) {
+  const double width = r.get_double("terrace_width", 3.0);
+  const double step = r.get_double("step_height", 0.3);
+  const double run = r.get_double("step_run", 0.4);
+  const double jitter = r.get_double("jitter", 0.2);
+  const Ground ground = read_ground(r, seed);
+  if (!(width >= res)) r.fail("terrace_width", "must be at least one cell (the resolution)");
+  if (!(step >= 0.0)) r.fail("step_height", "must be >= 0");
+  require_positive(r, "step_run", run);
+  if (!(run < width)) r.fail("step_run", "must be less than terrace_width");
+  if (!(jitter >= 0.0 && jitter < 0.5)) r.fail("jitter", "must be in [0, 0.5)");
+  r.finish();
+  check_grid(r, sx, sy, res);
+
+  Rng rng(Rng::mix(seed, 0x746572726163ull));
+  // Face k starts at k * width + offset_k (offsets keep the faces in order).
+  std::vector<double> face;
+  for (int k = 1; k * width < sx + width; ++k) face.push_back(k * width + jitter * width * (2.0 * rng.uniform(0, 1) - 1.0));
+  auto f = [&](double x, double y) {
+    // Faces are in increasing order: those ending at or before x add a whole step, those
+    // begun before x a part of one.
+    const auto done = std::upper_bound(face.begin(), face.end(), x - run);
+    double z = ground.at(x, y) + step * static_cast<double>(done - face.begin());
+    for (auto it = done; it != face.end() && *it < x; ++it) z += step * quintic((x - *it) / run);
+    return z;
+  };
+  GeneratedTerrain out;
+  out.ground = sample_fn(f, sx, sy, res, r.file());
+  return out;
+}
+
 }  // namespace
 
-std::vector<std::string> generator_names() { return {"plane", "sine", "gaussian_hill", "saddle", "hilliness", "forest"}; }
+std::vector<std::string> generator_names() {
+  return {"plane", "sine", "gaussian_hill", "saddle", "hilliness", "forest", "craters", "ridges", "terraces"};
+}
 
 GeneratedTerrain generate_terrain(const YamlReader& r) {
   const std::string gen = r.get_string("generator");
@@ -469,6 +674,12 @@ GeneratedTerrain generate_terrain(const YamlReader& r) {
     out = make_hilliness(r, size[0], size[1], res, seed);
   } else if (gen == "forest") {
     out = make_forest(r, size[0], size[1], res, seed);
+  } else if (gen == "craters") {
+    out = make_craters(r, size[0], size[1], res, seed);
+  } else if (gen == "ridges") {
+    out = make_ridges(r, size[0], size[1], res, seed);
+  } else if (gen == "terraces") {
+    out = make_terraces(r, size[0], size[1], res, seed);
   } else {
     std::string known;
     for (const auto& n : generator_names()) known += (known.empty() ? "" : ", ") + n;

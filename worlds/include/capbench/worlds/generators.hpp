@@ -35,7 +35,8 @@ Heightfield sample_surface(const Surface& s, double size_x, double size_y, doubl
                            double origin_x = 0.0, double origin_y = 0.0);
 
 // Builds the terrain named by `terrain.generator`; reads (and validates) the keys of
-// that generator from `r`. Known: plane, sine, gaussian_hill, saddle, hilliness, forest.
+// that generator from `r`. Known: plane, sine, gaussian_hill, saddle, hilliness, forest,
+// craters, ridges, terraces.
 GeneratedTerrain generate_terrain(const YamlReader& r);
 
 std::vector<std::string> generator_names();
