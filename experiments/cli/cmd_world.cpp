@@ -15,6 +15,7 @@
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/importers.hpp"
 #include "capbench/worlds/png_io.hpp"
+#include "capbench/worlds/route_check.hpp"
 #include "capbench/worlds/safety.hpp"
 #include "capbench/worlds/world.hpp"
 #include "capbench/worlds/yaml_reader.hpp"
@@ -58,13 +59,29 @@ nlohmann::ordered_json world_info(const World& w) {
   j["obstacles"] = w.trees.size();
   j["ground"] = settings::to_json(settings::of(w.contact));
   nlohmann::ordered_json tasks = nlohmann::ordered_json::array();
+  // The suite's route check (route_check.hpp) per task: whether a careful route exists
+  // (every sample under a 0.6 m footprint below 20 deg, 0.3 m off obstacles), and the
+  // task's difficulty measures; on the mapped heights (trees burnt in), as the global
+  // planners see the world.
+  const TerrainMap map(w.mapped_heights());
   for (const auto& t : w.tasks) {
     const double len = std::hypot(t.goal_x - t.start.x, t.goal_y - t.start.y);
+    const RouteCheck rc = check_route(map, {t.start.x, t.start.y}, {t.goal_x, t.goal_y});
+    nlohmann::ordered_json route = {{"found", rc.found}};
+    if (rc.found) {
+      route["length_m"] = round_to(rc.length_m, 0.001);
+      route["detour_ratio"] = round_to(rc.detour_ratio, 0.001);
+    } else {
+      route["why"] = rc.why;
+    }
+    route["straight_max_slope_deg"] = round_to(rc.straight_max_slope_deg, 0.01);
     tasks.push_back({{"name", t.name},
                      {"start", {t.start.x, t.start.y, t.start.yaw}},
                      {"goal", {t.goal_x, t.goal_y}},
-                     {"straight_line_m", round_to(len, 0.001)}});
+                     {"straight_line_m", round_to(len, 0.001)},
+                     {"route_check", route}});
   }
+  j["obstacle_density"] = round_to(static_cast<double>(map.obstacle_count()) / static_cast<double>(w.ground.data().size()), 1e-5);
   j["tasks"] = tasks;
   j["robot"] = portable_path(w.robot_file, std::filesystem::absolute(w.file).parent_path());  // as the world names it
   return j;

@@ -18,6 +18,13 @@ TEST(CliWorld, InfoOnHilliness) {
   EXPECT_GE(j["tasks"].size(), 3u);
   EXPECT_EQ(j["tasks"][0]["name"], "default");
   EXPECT_TRUE(j.contains("z_min") && j.contains("z_max") && j.contains("obstacles"));
+  // The default task's straight line crosses the face steeper than 40 deg, but the
+  // route check finds the ramp round the hill: a detour of more than half again.
+  const auto& rc = j["tasks"][0]["route_check"];
+  EXPECT_TRUE(rc["found"].get<bool>());
+  EXPECT_GT(rc["straight_max_slope_deg"].get<double>(), 40.0);
+  EXPECT_GT(rc["detour_ratio"].get<double>(), 1.5);
+  EXPECT_EQ(j["obstacle_density"].get<double>(), 0.0);
 }
 
 TEST(CliWorld, InfoOnForest) {
@@ -25,6 +32,8 @@ TEST(CliWorld, InfoOnForest) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GE(j["obstacles"].get<int>(), 30);
+  EXPECT_GT(j["obstacle_density"].get<double>(), 0.0);  // trees burnt in, as the global planners see them
+  EXPECT_TRUE(j["tasks"][0]["route_check"]["found"].get<bool>());
 }
 
 TEST(CliWorld, UsageAndBadInputExitTwoWithOneLine) {
