@@ -134,7 +134,6 @@ TebPlanner::TebPlanner(const TebPlannerConfig& config, const RobotModel& model)
 
 PlanResult TebPlanner::plan(const PlanningProblem& pb) {
   if (auto bad = baseline_util::check_problem(pb)) return *bad;
-  PlanResult res;
   const LocalGoal lg = choose_local_goal(pb, cfg_.goal, model_);
   local_goal_ = lg.goal;
   if (lg.clamped) {
@@ -147,24 +146,7 @@ PlanResult TebPlanner::plan(const PlanningProblem& pb) {
   }
   // One band, or several in distinct homotopy classes with the cheapest selected.
   const TebSolveInfo info = homotopy_.plan(pb, local_goal_, lg.heading_fixed, lg.way, nullptr);
-  res.iterations = info.lm_iterations;
-  if (info.numerical_failure) {
-    res.status = PlanStatus::kNumericalFailure;
-    res.message = "the optimisation produced a non-finite band";
-    return res;
-  }
-  if (!homotopy_.selected().feasible(pb)) {
-    // teb_local_planner's answer to an infeasible plan: drop every band (the next plan
-    // starts afresh) and report no valid command; the episode then keeps the last plan.
-    homotopy_.reset();
-    res.status = PlanStatus::kNoSolution;
-    res.message = "infeasible: one of the first " + std::to_string(cfg_.teb.feasibility_check_poses) +
-                  " poses is off the map or within feasibility_radius of an obstacle";
-    return res;
-  }
-  res.trajectory = homotopy_.selected().band().to_trajectory();
-  res.status = PlanStatus::kOk;
-  return res;
+  return homotopy_.result(pb, info);
 }
 
 }  // namespace capbench

@@ -354,23 +354,8 @@ PlanResult CapPlanner::plan(const PlanningProblem& pb) {
   // One band, or one per homotopy class, each optimised with the hook; the cheapest kept.
   const TebSolveInfo info = homotopy_.plan(pb, local_goal_, yaw_fixed, lg.way, cfg_.w_capsize > 0.0 ? &hook : nullptr);
   solve_ms_ = ms_since(t1);
-  res.iterations = info.lm_iterations;
-  if (info.numerical_failure) {
-    res.status = PlanStatus::kNumericalFailure;
-    res.message = "the optimisation produced a non-finite band";
-    return res;
-  }
-  if (!homotopy_.selected().feasible(pb)) {
-    // teb_local_planner's answer to an infeasible plan: drop every band (the next plan
-    // starts afresh) and report no valid command; the episode then keeps the last plan.
-    homotopy_.reset();
-    res.status = PlanStatus::kNoSolution;
-    res.message = "infeasible: one of the first " + std::to_string(cfg_.teb.feasibility_check_poses) +
-                  " poses is off the map or within feasibility_radius of an obstacle";
-    return res;
-  }
-  res.trajectory = homotopy_.selected().band().to_trajectory();
-  res.status = PlanStatus::kOk;
+  res = homotopy_.result(pb, info);
+  if (res.status != PlanStatus::kOk) return res;
 
   double t = 0.0;
   const auto& poses = res.trajectory.poses;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <string>
 #include <utility>
 
 namespace capbench {
@@ -393,6 +394,27 @@ TebSolveInfo HomotopyPlanner::plan(const PlanningProblem& pb, const Pose2& goal,
   }
   total.final_cost = infos[best_].final_cost;
   return total;
+}
+
+PlanResult HomotopyPlanner::result(const PlanningProblem& pb, const TebSolveInfo& info) {
+  PlanResult res;
+  res.iterations = info.lm_iterations;
+  if (info.numerical_failure) {
+    res.status = PlanStatus::kNumericalFailure;
+    res.message = "the optimisation produced a non-finite band";
+    return res;
+  }
+  if (!selected().feasible(pb)) {
+    const int poses = selected().config().feasibility_check_poses;
+    reset();
+    res.status = PlanStatus::kNoSolution;
+    res.message = "infeasible: one of the first " + std::to_string(poses) +
+                  " poses is off the map or within feasibility_radius of an obstacle";
+    return res;
+  }
+  res.trajectory = selected().band().to_trajectory();
+  res.status = PlanStatus::kOk;
+  return res;
 }
 
 }  // namespace capbench

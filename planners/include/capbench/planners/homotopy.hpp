@@ -111,6 +111,11 @@ class HomotopyPlanner {
   // over all bands; numerical_failure only when every band failed.
   TebSolveInfo plan(const PlanningProblem& pb, const Pose2& goal, bool goal_yaw_fixed, const std::vector<Pose2>& way,
                     TebTermHook* hook);
+  // What the planner reports for that plan: a numerical failure; no_solution when the
+  // selected band fails TEB's feasibility check (TebCore::feasible), after dropping every
+  // band as teb_local_planner does, so the next plan starts afresh; else ok with the
+  // selected band. `iterations` is info's.
+  PlanResult result(const PlanningProblem& pb, const TebSolveInfo& info);
   void reset();
 
   const TebCore& selected() const { return cands_[best_].core; }
