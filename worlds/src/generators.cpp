@@ -638,18 +638,47 @@ GeneratedTerrain make_terraces(const YamlReader& r, double sx, double sy, double
 }  // namespace
 
 std::vector<std::string> generator_names() {
-  return {"plane", "sine", "gaussian_hill", "saddle", "hilliness", "forest", "craters", "ridges", "terraces"};
+  return {"plane", "sine", "gaussian_hill", "saddle", "hilliness", "forest", "craters", "ridges", "terraces", "mixture"};
 }
 
-GeneratedTerrain generate_terrain(const YamlReader& r) {
-  const std::string gen = r.get_string("generator");
-  const auto size = r.get_doubles("size", 2, 2);
-  const double res = r.get_double("resolution", 0.1);
-  require_positive(r, "resolution", res);
-  if (!(size[0] > 0) || !(size[1] > 0)) r.fail("size", "both sides must be > 0");
-  const std::uint64_t seed = r.get_u64("seed", 1);
-  const double cx = size[0] / 2, cy = size[1] / 2;
+namespace {
 
+GeneratedTerrain generate_named(const YamlReader& r, const std::string& gen, double sx, double sy, double res,
+                                std::uint64_t seed);
+
+// A mixture: the sum of its components' heights (each scaled by its `height_scale`) and
+// the union of their trees, every component on the mixture's grid with a seed derived
+// from the mixture's and its index. Components are any other generator; each keeps its
+// own keys (so two with fbm ground add two undulations: set one's to 0).
+GeneratedTerrain make_mixture(const YamlReader& r, double sx, double sy, double res, std::uint64_t seed) {
+  const std::vector<YamlReader> parts = r.children("components");
+  if (parts.empty()) r.fail("components", "a mixture needs at least one component");
+  if (parts.size() > 8) r.fail("components", "at most 8 components");
+  r.finish();
+  check_grid(r, sx, sy, res);
+  GeneratedTerrain out;
+  std::vector<double> sum;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const YamlReader& c = parts[k];
+    for (const char* own : {"size", "resolution", "seed"})
+      if (c.has(own)) c.fail(own, "is the mixture's (set it once, beside 'components')");
+    const std::string gen = c.get_string("generator");
+    if (gen == "mixture") c.fail("generator", "a mixture cannot contain a mixture");
+    const double scale = c.get_double("height_scale", 1.0);
+    if (!(scale >= 0.0 && scale <= 10.0)) c.fail("height_scale", "must be in [0, 10]");
+    GeneratedTerrain part = generate_named(c, gen, sx, sy, res, Rng::mix(seed, 0x6d6978ull + k));
+    const std::vector<double>& h = part.ground.data();
+    if (sum.empty()) sum.assign(h.size(), 0.0);
+    for (std::size_t i = 0; i < h.size(); ++i) sum[i] += scale * h[i];
+    for (Tree& t : part.trees) out.trees.push_back(std::move(t));
+    if (k + 1 == parts.size()) out.ground = Heightfield(part.ground.geometry(), std::move(sum), r.file());
+  }
+  return out;
+}
+
+GeneratedTerrain generate_named(const YamlReader& r, const std::string& gen, double sx, double sy, double res,
+                                std::uint64_t seed) {
+  const double cx = sx / 2, cy = sy / 2;
   GeneratedTerrain out;
   std::shared_ptr<const Surface> surface;
   if (gen == "plane") {
@@ -671,15 +700,17 @@ GeneratedTerrain generate_terrain(const YamlReader& r) {
   } else if (gen == "saddle") {
     surface = std::make_shared<Saddle>(r.get_double("curvature", 0.05), cx, cy);
   } else if (gen == "hilliness") {
-    out = make_hilliness(r, size[0], size[1], res, seed);
+    out = make_hilliness(r, sx, sy, res, seed);
   } else if (gen == "forest") {
-    out = make_forest(r, size[0], size[1], res, seed);
+    out = make_forest(r, sx, sy, res, seed);
   } else if (gen == "craters") {
-    out = make_craters(r, size[0], size[1], res, seed);
+    out = make_craters(r, sx, sy, res, seed);
   } else if (gen == "ridges") {
-    out = make_ridges(r, size[0], size[1], res, seed);
+    out = make_ridges(r, sx, sy, res, seed);
   } else if (gen == "terraces") {
-    out = make_terraces(r, size[0], size[1], res, seed);
+    out = make_terraces(r, sx, sy, res, seed);
+  } else if (gen == "mixture") {
+    out = make_mixture(r, sx, sy, res, seed);
   } else {
     std::string known;
     for (const auto& n : generator_names()) known += (known.empty() ? "" : ", ") + n;
@@ -688,10 +719,22 @@ GeneratedTerrain generate_terrain(const YamlReader& r) {
   if (surface) {
     out.surface = surface;
     r.finish();  // every key is read: report an unknown one before sampling
-    check_grid(r, size[0], size[1], res);
-    out.ground = sample_surface(*surface, size[0], size[1], res);
+    check_grid(r, sx, sy, res);
+    out.ground = sample_surface(*surface, sx, sy, res);
   }
   return out;
+}
+
+}  // namespace
+
+GeneratedTerrain generate_terrain(const YamlReader& r) {
+  const std::string gen = r.get_string("generator");
+  const auto size = r.get_doubles("size", 2, 2);
+  const double res = r.get_double("resolution", 0.1);
+  require_positive(r, "resolution", res);
+  if (!(size[0] > 0) || !(size[1] > 0)) r.fail("size", "both sides must be > 0");
+  const std::uint64_t seed = r.get_u64("seed", 1);
+  return generate_named(r, gen, size[0], size[1], res, seed);
 }
 
 }  // namespace capbench

@@ -8,20 +8,9 @@
 
 namespace capbench {
 
-RouteCheck check_route(const TerrainMap& map, const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
-                       const RouteCheckConfig& cfg) {
-  RouteCheck out;
+RouteChecker::RouteChecker(const TerrainMap& map, const RouteCheckConfig& cfg) : map_(map), cfg_(cfg) {
   const GridGeometry& g = map.geometry();
-  out.straight_m = (goal - start).norm();
-  out.obstacle_density = static_cast<double>(map.obstacle_count()) / (static_cast<double>(g.nx) * g.ny);
-  {
-    const int n = std::max(2, static_cast<int>(std::ceil(out.straight_m / (0.5 * g.resolution))) + 1);
-    for (int k = 0; k < n; ++k) {
-      const Eigen::Vector2d p = start + (goal - start) * (static_cast<double>(k) / (n - 1));
-      if (map.contains(p.x(), p.y()))
-        out.straight_max_slope_deg = std::max(out.straight_max_slope_deg, map.slope_rad(p.x(), p.y()) * 180.0 / M_PI);
-    }
-  }
+  obstacle_density_ = static_cast<double>(map.obstacle_count()) / (static_cast<double>(g.nx) * g.ny);
 
   // Map samples that no footprint may cover: too steep, or an obstacle (with its margin).
   const double limit = std::tan(cfg.max_slope_deg * M_PI / 180.0);
@@ -31,17 +20,14 @@ RouteCheck check_route(const TerrainMap& map, const Eigen::Vector2d& start, cons
       steep[static_cast<std::size_t>(j) * g.nx + i] = map.gradient(g.x_of(i), g.y_of(j)).norm() > limit;
 
   // The search grid over the map, cell centres inside it.
-  const int cx = std::max(1, static_cast<int>(std::floor(g.size_x() / cfg.cell_m)));
-  const int cy = std::max(1, static_cast<int>(std::floor(g.size_y() / cfg.cell_m)));
-  const auto centre = [&](int a, int b) {
-    return Eigen::Vector2d(g.origin_x + (a + 0.5) * cfg.cell_m, g.origin_y + (b + 0.5) * cfg.cell_m);
-  };
+  cx_ = std::max(1, static_cast<int>(std::floor(g.size_x() / cfg.cell_m)));
+  cy_ = std::max(1, static_cast<int>(std::floor(g.size_y() / cfg.cell_m)));
   const double r_foot = cfg.footprint_radius_m, r_obs = cfg.footprint_radius_m + cfg.clearance_m;
   const int w = static_cast<int>(std::ceil(r_obs / g.resolution));
-  std::vector<char> passable(static_cast<std::size_t>(cx) * cy, 0);
+  passable_.assign(static_cast<std::size_t>(cx_) * cy_, 0);
   int n_passable = 0;
-  for (int b = 0; b < cy; ++b)
-    for (int a = 0; a < cx; ++a) {
+  for (int b = 0; b < cy_; ++b)
+    for (int a = 0; a < cx_; ++a) {
       const Eigen::Vector2d c = centre(a, b);
       // The whole footprint on the map.
       if (c.x() - r_foot < g.origin_x || c.y() - r_foot < g.origin_y || c.x() + r_foot > g.x_max() ||
@@ -57,17 +43,46 @@ RouteCheck check_route(const TerrainMap& map, const Eigen::Vector2d& start, cons
           else if (d <= r_foot && steep[static_cast<std::size_t>(j) * g.nx + i]) ok = false;
         }
       if (ok) {
-        passable[static_cast<std::size_t>(b) * cx + a] = 1;
+        passable_[static_cast<std::size_t>(b) * cx_ + a] = 1;
         ++n_passable;
       }
     }
-  out.passable_fraction = static_cast<double>(n_passable) / (static_cast<double>(cx) * cy);
+  passable_fraction_ = static_cast<double>(n_passable) / (static_cast<double>(cx_) * cy_);
+}
 
-  const auto cell_of = [&](const Eigen::Vector2d& p, int* a, int* b) {
-    *a = static_cast<int>(std::floor((p.x() - g.origin_x) / cfg.cell_m));
-    *b = static_cast<int>(std::floor((p.y() - g.origin_y) / cfg.cell_m));
-    return *a >= 0 && *b >= 0 && *a < cx && *b < cy && passable[static_cast<std::size_t>(*b) * cx + *a];
-  };
+Eigen::Vector2d RouteChecker::centre(int a, int b) const {
+  const GridGeometry& g = map_.geometry();
+  return Eigen::Vector2d(g.origin_x + (a + 0.5) * cfg_.cell_m, g.origin_y + (b + 0.5) * cfg_.cell_m);
+}
+
+bool RouteChecker::cell_of(const Eigen::Vector2d& p, int* a, int* b) const {
+  const GridGeometry& g = map_.geometry();
+  *a = static_cast<int>(std::floor((p.x() - g.origin_x) / cfg_.cell_m));
+  *b = static_cast<int>(std::floor((p.y() - g.origin_y) / cfg_.cell_m));
+  return *a >= 0 && *b >= 0 && *a < cx_ && *b < cy_ && passable_[static_cast<std::size_t>(*b) * cx_ + *a];
+}
+
+bool RouteChecker::passable(const Eigen::Vector2d& p) const {
+  int a, b;
+  return cell_of(p, &a, &b);
+}
+
+RouteCheck RouteChecker::check(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const {
+  RouteCheck out;
+  out.straight_m = (goal - start).norm();
+  out.obstacle_density = obstacle_density_;
+  out.passable_fraction = passable_fraction_;
+  {
+    const double res = map_.geometry().resolution;
+    const int n = std::max(2, static_cast<int>(std::ceil(out.straight_m / (0.5 * res))) + 1);
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d p = start + (goal - start) * (static_cast<double>(k) / (n - 1));
+      if (map_.contains(p.x(), p.y()))
+        out.straight_max_slope_deg = std::max(out.straight_max_slope_deg, map_.slope_rad(p.x(), p.y()) * 180.0 / M_PI);
+    }
+  }
+  const int cx = cx_, cy = cy_;
+  const std::vector<char>& passable = passable_;
   int sa, sb, ga, gb;
   if (!cell_of(start, &sa, &sb)) {
     out.why = "the start's cell is not passable (slope, obstacle or map edge under the footprint)";
@@ -103,7 +118,7 @@ RouteCheck check_route(const TerrainMap& map, const Eigen::Vector2d& start, cons
         // A diagonal step needs both side cells too, so no corner is cut.
         if (da && db && (!passable[static_cast<std::size_t>(ub) * cx + va] || !passable[static_cast<std::size_t>(vb) * cx + ua]))
           continue;
-        const double nd = d + cfg.cell_m * (da && db ? std::sqrt(2.0) : 1.0);
+        const double nd = d + cfg_.cell_m * (da && db ? std::sqrt(2.0) : 1.0);
         if (nd < dist[v]) {
           dist[v] = nd;
           parent[v] = static_cast<std::int64_t>(u);
@@ -126,6 +141,11 @@ RouteCheck check_route(const TerrainMap& map, const Eigen::Vector2d& start, cons
   out.detour_ratio = out.straight_m > 0.0 ? out.length_m / out.straight_m : 1.0;
   out.found = true;
   return out;
+}
+
+RouteCheck check_route(const TerrainMap& map, const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                       const RouteCheckConfig& cfg) {
+  return RouteChecker(map, cfg).check(start, goal);
 }
 
 }  // namespace capbench

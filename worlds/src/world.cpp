@@ -118,6 +118,20 @@ World load_world(const std::string& path) {
   w.description = r.get_string("description", "");
   w.robot_file = resolve(base, r.get_string("robot", "robots/scout2.yaml"));
 
+  if (r.has("suite")) {
+    const YamlReader s = r.child("suite");
+    SuiteLabel l;
+    l.suite = s.get_path_name("name");
+    l.family = s.get_path_name("family");
+    l.split = s.get_string("split");
+    if (l.split != "train" && l.split != "test") s.fail("split", "must be train or test");
+    l.index = s.get_int("index");
+    s.finish();
+    w.suite = l;
+  } else {
+    r.mark_used("suite");
+  }
+
   const YamlReader t = r.child("terrain");
   if (t.has("generator") && t.has("file")) t.fail("file", "give either 'generator' or 'file', not both");
   if (t.has("generator")) {
@@ -182,6 +196,19 @@ World load_world(const std::string& path) {
     task.goal_x = g[0];
     task.goal_y = g[1];
     if (g.size() > 2) task.goal_yaw = g[2];
+    if (tr.has("difficulty")) {
+      const YamlReader d = tr.child("difficulty");
+      TaskDifficulty td;
+      td.bin = d.get_path_name("bin");
+      td.straight_max_slope_deg = d.get_double("straight_max_slope_deg");
+      td.detour_ratio = d.get_double("detour_ratio");
+      td.route_length_m = d.get_double("route_length_m");
+      td.obstacle_density = d.get_double("obstacle_density");
+      d.finish();
+      task.difficulty = td;
+    } else {
+      tr.mark_used("difficulty");
+    }
     tr.finish();
     if (!geo.contains(task.start.x, task.start.y)) tr.fail("start", "is outside the map");
     if (!geo.contains(task.goal_x, task.goal_y)) tr.fail("goal", "is outside the map");

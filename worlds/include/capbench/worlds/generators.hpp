@@ -36,7 +36,7 @@ Heightfield sample_surface(const Surface& s, double size_x, double size_y, doubl
 
 // Builds the terrain named by `terrain.generator`; reads (and validates) the keys of
 // that generator from `r`. Known: plane, sine, gaussian_hill, saddle, hilliness, forest,
-// craters, ridges, terraces.
+// craters, ridges, terraces, mixture (a sum of the others).
 GeneratedTerrain generate_terrain(const YamlReader& r);
 
 std::vector<std::string> generator_names();

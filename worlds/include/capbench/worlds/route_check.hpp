@@ -32,6 +32,27 @@ struct RouteCheck {
   std::vector<Eigen::Vector2d> route;   // start, cell centres, goal
 };
 
+// The passability grid is built once per map; each check is then one search, so a
+// suite can try many candidate tasks on a world cheaply.
+class RouteChecker {
+ public:
+  explicit RouteChecker(const TerrainMap& map, const RouteCheckConfig& cfg = {});
+  RouteCheck check(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const;
+  // Whether the footprint at p is passable: ground the robot can stand and hold on.
+  bool passable(const Eigen::Vector2d& p) const;
+  double obstacle_density() const { return obstacle_density_; }
+  double passable_fraction() const { return passable_fraction_; }
+
+ private:
+  bool cell_of(const Eigen::Vector2d& p, int* a, int* b) const;
+  Eigen::Vector2d centre(int a, int b) const;
+  const TerrainMap& map_;
+  RouteCheckConfig cfg_;
+  int cx_ = 0, cy_ = 0;
+  std::vector<char> passable_;
+  double obstacle_density_ = 0.0, passable_fraction_ = 0.0;
+};
+
 RouteCheck check_route(const TerrainMap& map, const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
                        const RouteCheckConfig& cfg = {});
 

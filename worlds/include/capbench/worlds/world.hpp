@@ -18,11 +18,30 @@ struct Tree {
   std::string mesh;         // optional mesh file (absolute path once loaded)
 };
 
+// A suite task's difficulty, as `capbench suite generate` measured it with the route
+// check (route_check.hpp) and wrote it into the world file; recorded with each episode
+// so that tables can be binned by it.
+struct TaskDifficulty {
+  std::string bin;                      // easy | medium | hard (suite.hpp: difficulty_bin)
+  double straight_max_slope_deg = 0.0;  // steepest map sample on the straight line
+  double detour_ratio = 1.0;            // the proved route's length over the straight line
+  double route_length_m = 0.0;          // the proved route's length
+  double obstacle_density = 0.0;        // the world's fraction of obstacle samples
+};
+
 struct Task {
   std::string name;
   Pose2 start;
   double goal_x = 0.0, goal_y = 0.0;
   std::optional<double> goal_yaw;  // [rad]
+  std::optional<TaskDifficulty> difficulty;  // suite tasks only
+};
+
+// Where a suite world came from (`suite:` in its file): the suite, the family it was
+// drawn from, its index and whether it is a train or a test world.
+struct SuiteLabel {
+  std::string suite, family, split;
+  int index = 0;
 };
 
 // How the ground grips the tyres: Coulomb coefficients along the wheel and across it.
@@ -54,6 +73,7 @@ struct World {
   GroundContact contact;    // the file's `ground:` (defaults where it has none)
   std::vector<Task> tasks;  // the first is the default task
   std::string robot_file;   // absolute path
+  std::optional<SuiteLabel> suite;  // suite worlds only
 
   const Task& task(const std::string& name) const;  // throws InputError
   // Heights as an elevation mapper sees them: trees burnt in as tall samples.
