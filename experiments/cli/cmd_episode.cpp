@@ -103,6 +103,7 @@ EpisodeJob job_of(const EpisodeArgs& a, const World& world, const RobotSpec& rob
   p.world_name = world.name;
   p.world_file = world.file;
   p.world_hash = world_content_hash(world);
+  p.suite = suite_record(world, job.task.name);
   p.robot_file = portable_path(world.robot_file, std::filesystem::absolute(world.file).parent_path());  // as the world names it
   p.robot_file_hash = file_content_hash(world.robot_file);
   p.planner = a.planner;

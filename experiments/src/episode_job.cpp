@@ -268,6 +268,7 @@ EpisodeJob replay_job(const EpisodeRecord& record, const World& world) {
   p.world_name = world.name;
   p.world_file = record.world_file;
   p.world_hash = record.world_hash;
+  p.suite = suite_record(world, record.task.name);
   p.robot_file = record.robot_file;
   p.robot_file_hash = record.robot_file_hash;
   p.planner = record.planner;

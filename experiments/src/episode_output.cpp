@@ -97,6 +97,25 @@ nlohmann::ordered_json latency_json(const std::vector<double>& ms) {
 
 }  // namespace
 
+nlohmann::ordered_json suite_record(const World& world, const std::string& task) {
+  if (!world.suite) return nullptr;
+  nlohmann::ordered_json j;
+  j["name"] = world.suite->suite;
+  j["family"] = world.suite->family;
+  j["split"] = world.suite->split;
+  j["index"] = world.suite->index;
+  for (const Task& t : world.tasks)
+    if (t.name == task && t.difficulty) {
+      const TaskDifficulty& d = *t.difficulty;
+      j["difficulty"] = {{"bin", d.bin},
+                         {"straight_max_slope_deg", d.straight_max_slope_deg},
+                         {"detour_ratio", d.detour_ratio},
+                         {"route_length_m", d.route_length_m},
+                         {"obstacle_density", d.obstacle_density}};
+    }
+  return j;
+}
+
 nlohmann::ordered_json to_json(const EpisodeConfig& c) { return settings::to_json(settings::of(c)); }
 
 nlohmann::ordered_json to_json(const RobotSpec& r) { return settings::to_json(settings::of(r)); }
@@ -119,6 +138,7 @@ nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask
   j["global"] = p.global;
   j["seed"] = p.seed;
   j["git_revision"] = p.git_revision;
+  if (!p.suite.is_null()) j["suite"] = p.suite;
 
   nlohmann::ordered_json m;
   m["upsilon_rad"] = r.upsilon;

@@ -384,6 +384,7 @@ class Runner : public std::enable_shared_from_this<Runner> {
     p.robot_file = portable_path(ew.world.robot_file, exp_dir);
     p.robot_file_hash = file_content_hash(ew.world.robot_file);
     p.world_hash = world_content_hash(ew.world);
+    p.suite = suite_record(ew.world, t.name);
     p.planner = pl.name;
     p.global = g.name;
     p.seed = s.seed;

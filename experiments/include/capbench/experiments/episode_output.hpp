@@ -35,7 +35,12 @@ struct EpisodeProvenance {
   std::uint64_t seed = 0;
   std::string git_revision;        // "unknown" where there is no git
   nlohmann::ordered_json planner_config;
+  nlohmann::ordered_json suite;    // suite_record(); null for a world of no suite
 };
+
+// A suite world's labels and the task's difficulty, for summary.json's "suite": null
+// when the world is not a suite's.
+nlohmann::ordered_json suite_record(const World& world, const std::string& task);
 
 nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask& task, const EpisodeConfig& cfg,
                                        const GroundContact& ground, const RobotSpec& robot,
