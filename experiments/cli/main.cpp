@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   capbench::add_run_commands(app);
   capbench::add_config_command(app);
   capbench::add_export_command(app);
+  capbench::add_export_failures_command(app);
+  capbench::add_suite_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -24,6 +24,8 @@ void add_render_command(CLI::App& app);   // cmd_render.cpp: render (issue 9)
 void add_run_commands(CLI::App& app);     // cmd_run.cpp: run|merge|table|compare|figures
 void add_config_command(CLI::App& app);   // cmd_config.cpp: config list
 void add_export_command(CLI::App& app);   // cmd_export.cpp: export
+void add_export_failures_command(CLI::App& app);  // cmd_export_failures.cpp: export-failures
+void add_suite_commands(CLI::App& app);   // cmd_suite.cpp: suite generate
 
 // "x,y,yaw" (yaw optional when allow_short) -> Pose2; throws InputError("<cli>", option, ...).
 Pose2 parse_pose(const std::string& text, const std::string& option, bool yaw_optional);
