@@ -274,3 +274,56 @@ TEST(Generators, FamilyKeysAreValidatedWithTheirNames) {
   EXPECT_EQ(field_of("{generator: terraces, size: [10, 10], terrace_width: 1, step_run: 2}"), "terrain.step_run");
   EXPECT_EQ(field_of("{generator: terraces, size: [10, 10], stairs: 3}"), "terrain.stairs");
 }
+
+TEST(Generators, AMixtureIsTheSumOfItsComponentsAndTheirTrees) {
+  // A 20 deg plane plus a Gaussian hill of 1 m: the mixture's height is their sum at
+  // every sample (each component on the mixture's grid; analytic ones ignore the seed).
+  const std::string grid = "size: [12, 10], resolution: 0.1, seed: 3";
+  const auto mix = gen("{generator: mixture, " + grid +
+                       ", components: [{generator: plane, slope_deg: 20}, {generator: gaussian_hill, height: 1.0, "
+                       "sigma: 2.0, height_scale: 0.5}]}");
+  const auto plane = gen("{generator: plane, slope_deg: 20, " + grid + "}");
+  const auto hill = gen("{generator: gaussian_hill, height: 1.0, sigma: 2.0, " + grid + "}");
+  ASSERT_EQ(mix.ground.data().size(), plane.ground.data().size());
+  for (std::size_t i = 0; i < mix.ground.data().size(); ++i)
+    ASSERT_EQ(mix.ground.data()[i], 0.0 + 1.0 * plane.ground.data()[i] + 0.5 * hill.ground.data()[i]) << i;
+  // The hill's top on the plane: 0.5 m above the plane at the centre (6, 5).
+  EXPECT_NEAR(mix.ground.height(6, 5) - plane.ground.height(6, 5), 0.5, 1e-12);
+
+  // A forest component brings its trees; a craters component its bowls, on the forest's
+  // flat ground (undulation 0) exactly as alone with the same component seed.
+  const auto mf = gen("{generator: mixture, size: [30, 30], resolution: 0.1, seed: 9, components: ["
+                      "{generator: craters, craters: 3, potholes: 0, undulation: 0, roughness: 0}, "
+                      "{generator: forest, trees: 12, undulation: 0, mounds: 0}]}");
+  EXPECT_EQ(mf.trees.size(), 12u);
+  EXPECT_LT(extremes(mf.ground).z_min, -0.3);  // the craters' floors (depth 0.6 x [0.7, 1])
+  // Deterministic, and another seed moves the features.
+  const auto again = gen("{generator: mixture, size: [30, 30], resolution: 0.1, seed: 9, components: ["
+                         "{generator: craters, craters: 3, potholes: 0, undulation: 0, roughness: 0}, "
+                         "{generator: forest, trees: 12, undulation: 0, mounds: 0}]}");
+  EXPECT_EQ(mf.ground.data(), again.ground.data());
+  const auto other = gen("{generator: mixture, size: [30, 30], resolution: 0.1, seed: 10, components: ["
+                         "{generator: craters, craters: 3, potholes: 0, undulation: 0, roughness: 0}, "
+                         "{generator: forest, trees: 12, undulation: 0, mounds: 0}]}");
+  EXPECT_NE(mf.ground.data(), other.ground.data());
+}
+
+TEST(Generators, AMixturesKeysAreItsOwnAndItsComponentsAreChecked) {
+  const auto field_of = [](const std::string& yaml) {
+    try {
+      gen(yaml);
+    } catch (const InputError& e) {
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(field_of("{generator: mixture, size: [10, 10]}"), "terrain.components");
+  EXPECT_EQ(field_of("{generator: mixture, size: [10, 10], components: [{generator: plane, size: [5, 5]}]}"),
+            "terrain.components[0].size");
+  EXPECT_EQ(field_of("{generator: mixture, size: [10, 10], components: [{generator: plane}, {generator: mixture}]}"),
+            "terrain.components[1].generator");
+  EXPECT_EQ(field_of("{generator: mixture, size: [10, 10], components: [{generator: craters, craterz: 3}]}"),
+            "terrain.components[0].craterz");
+  EXPECT_EQ(field_of("{generator: mixture, size: [10, 10], components: [{generator: plane, height_scale: -1}]}"),
+            "terrain.components[0].height_scale");
+}
