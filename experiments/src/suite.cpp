@@ -534,6 +534,34 @@ std::string experiment_text(const Suite& s, const SuiteResult& res, const std::s
   return y.str();
 }
 
+// The suite's experiment keys (planners, sources, settings, variation) checked as
+// `capbench run` reads them, before any world is generated, on a flat stand-in world:
+// bad input is one line, and no progress line precedes it.
+void check_experiment(const Suite& s, const fs::path& tmp) {
+  const fs::path world = tmp / "check-world.yaml", exp = tmp / "check-experiment.yaml";
+  std::ostringstream w;
+  w << "name: check\nrobot: " << nlohmann::json(s.robot).dump() << "\nterrain: {generator: plane, size: [20, 20], "
+    << "resolution: 0.1}\ntasks: [{name: t0, start: [3, 10, 0], goal: [17, 10]}]\n";
+  write_text(world, w.str());
+  SuiteResult stand_in;
+  SuiteWorldRecord r;
+  r.file = world.filename().string();
+  r.split = "train";
+  r.tasks.resize(1);
+  r.tasks[0].name = "t0";
+  stand_in.worlds.push_back(r);
+  write_text(exp, experiment_text(s, stand_in, "all", s.name));
+  try {
+    (void)load_experiment(exp.string());
+  } catch (const InputError& err) {
+    const std::string what = err.field().empty() ? err.rule() : err.field() + ": " + err.rule();
+    throw InputError(s.file, "experiment", "the experiment it writes is refused: " + what);
+  }
+  std::error_code ec;
+  fs::remove(world, ec);
+  fs::remove(exp, ec);
+}
+
 }  // namespace
 
 SuiteResult generate_suite(const std::string& suite_file, const std::string& out_dir,
@@ -556,6 +584,21 @@ SuiteResult generate_suite(const std::string& suite_file, const std::string& out
       if (!keep) fs::remove_all(p, e);
     }
   } cleanup{tmp};
+
+  check_experiment(s, tmp);
+  // Every family's terrain keys, on one draw each, before the first progress line.
+  for (const Family& f : s.families) {
+    if (f.worlds == 0) continue;
+    const fs::path probe = tmp / "check-world.yaml";
+    write_text(probe, world_text(s, f, "check", 0, "train", draw_terrain(s, f, s.seed), s.robot, {}));
+    try {
+      (void)load_world(probe.string());
+    } catch (const InputError& e) {
+      const std::string what = e.field().empty() ? e.rule() : e.field() + ": " + e.rule();
+      throw InputError(s.file, f.field + ".terrain", "refused: " + what);
+    }
+    fs::remove(probe, ec);
+  }
 
   // Relative to the worlds' folder: the same from every checkout.
   const std::string robot_rel = portable_path(s.robot, out / "worlds");
@@ -615,28 +658,11 @@ SuiteResult generate_suite(const std::string& suite_file, const std::string& out
   const std::string main_name = s.name;
   write_text(tmp / "experiment.yaml", experiment_text(s, res, s.split, main_name));
   write_text(tmp / "train.yaml", experiment_text(s, res, "train", s.name + "-train"));
-  // The experiments are checked as `capbench run` will read them.
-  for (const char* e : {"experiment.yaml", "train.yaml"}) {
-    bool any = false;
-    for (const auto& w : res.worlds) any = any || std::string(e) != "train.yaml" || w.split == "train";
-    if (std::string(e) == "experiment.yaml" && s.split != "all") {
-      any = false;
-      for (const auto& w : res.worlds) any = any || w.split == s.split;
-    }
-    if (!any) {
-      if (std::string(e) == "train.yaml") {
-        fs::remove(tmp / e, ec);
-        continue;
-      }
-      throw InputError(s.file, "experiment.split", "no world of the suite is " + s.split);
-    }
-    try {
-      (void)load_experiment((tmp / e).string());
-    } catch (const InputError& err) {
-      const std::string what = err.field().empty() ? err.rule() : err.field() + ": " + err.rule();
-      throw InputError(s.file, "experiment", "the experiment it writes is refused: " + what);
-    }
-  }
+  if (s.split != "all" && std::none_of(res.worlds.begin(), res.worlds.end(),
+                                      [&](const SuiteWorldRecord& w) { return w.split == s.split; }))
+    throw InputError(s.file, "experiment.split", "no world of the suite is " + s.split);
+  if (std::none_of(res.worlds.begin(), res.worlds.end(), [](const SuiteWorldRecord& w) { return w.split == "train"; }))
+    fs::remove(tmp / "train.yaml", ec);
   if (fs::exists(out, ec)) fs::remove(out, ec);  // the empty folder
   fs::rename(tmp, out, ec);
   if (ec) throw std::runtime_error("cannot move the suite into " + out.string() + ": " + ec.message());
