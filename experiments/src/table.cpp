@@ -87,6 +87,12 @@ std::vector<EpisodeRow> load_episode_rows(const std::string& dir) {
     r.upsilon = opt_number(m, "upsilon_rad");
     r.time_s = opt_number(m, "time_to_goal_s");
     r.path_m = opt_number(m, "path_length_m");
+    if (j.contains("suite") && j["suite"].is_object()) {
+      const auto& su = j["suite"];
+      r.split = su.value("split", std::string());
+      if (su.contains("difficulty") && su["difficulty"].is_object())
+        r.difficulty = su["difficulty"].value("bin", std::string());
+    }
     rows.push_back(std::move(r));
   }
   return rows;
@@ -141,12 +147,11 @@ std::vector<PairTest> paired_tests(const std::vector<EpisodeRow>& rows, const Re
   // (world, task, global, planner) -> repetition -> row
   std::map<std::tuple<std::string, std::string, std::string, std::string>, std::map<int, const EpisodeRow*>> at;
   for (const EpisodeRow& r : rows) at[{r.world, r.task, r.global, r.planner}][r.repetition] = &r;
-  std::vector<std::pair<std::string, std::string>> scenes = t.scenes;
-  if (t.pooled) scenes.emplace_back(kPooled, kPooled);
+  std::vector<SceneGroup> scenes;
+  for (const auto& sc : t.scenes) scenes.push_back({sc.first, sc.second, {sc}});
+  for (const SceneGroup& g : t.groups) scenes.push_back(g);
   std::vector<PairTest> out;
-  for (const auto& [world, task] : scenes) {
-    const std::vector<std::pair<std::string, std::string>> members =
-        world == kPooled ? t.scenes : std::vector<std::pair<std::string, std::string>>{{world, task}};
+  for (const auto& [world, task, members] : scenes) {
     for (const auto& g : t.globals) {
       const std::size_t first = out.size();
       for (std::size_t i = 0; i < t.planners.size(); ++i)
@@ -265,12 +270,35 @@ ResultTable build_table(const std::vector<EpisodeRow>& rows, const std::string& 
   for (const auto& s : extra_scenes) t.scenes.push_back(s);
   for (const auto& g : extra_globals) t.globals.push_back(g);
   for (const auto& p : extra_planners) t.planners.push_back(p);
-  // The pooled cells, over every (world, task) with episodes.
+  // The pooled cells, over every (world, task) with episodes; for a suite run also per
+  // split and per difficulty bin (each a label of the world or task, so a group is a
+  // set of scenes, and its pairs pair within them).
   std::set<std::pair<std::string, std::string>> seen;
   for (const EpisodeRow& r : rows) seen.insert({r.world, r.task});
   t.pooled = seen.size() > 1;
-  if (t.pooled)
-    for (const EpisodeRow& r : rows) add(r, kPooled, kPooled);
+  if (t.pooled) {
+    std::map<std::pair<std::string, std::string>, std::set<std::pair<std::string, std::string>>> members;
+    std::vector<std::pair<std::string, std::string>> order = {{kPooled, kPooled}};
+    const auto join = [&](const std::pair<std::string, std::string>& key, const EpisodeRow& r) {
+      if (!members.count(key) && key.first != kPooled) order.push_back(key);
+      members[key].insert({r.world, r.task});
+      add(r, key.first, key.second);
+    };
+    for (const EpisodeRow& r : rows) join({kPooled, kPooled}, r);
+    for (const char* sp : {"train", "test"})
+      for (const EpisodeRow& r : rows)
+        if (r.split == sp) join({kBySplit, sp}, r);
+    for (const std::string& bin : {std::string("easy"), std::string("medium"), std::string("hard")})
+      for (const EpisodeRow& r : rows)
+        if (r.difficulty == bin) join({kByDifficulty, bin}, r);
+    for (const auto& key : order) {
+      SceneGroup g{key.first, key.second, {}};
+      // Members in the table's scene order, so that pairs are gathered the same way.
+      for (const auto& sc : t.scenes)
+        if (members[key].count(sc)) g.members.push_back(sc);
+      t.groups.push_back(std::move(g));
+    }
+  }
   for (auto& [key, c] : t.cells) {
     const std::string label = std::get<0>(key) + "/" + std::get<1>(key) + "/" + std::get<2>(key) + "/" + std::get<3>(key);
     // Rows arrive sorted by id, so each cell's samples are in repetition order.
@@ -484,13 +512,20 @@ std::string stats_text(const SampleStats& s, int digits) {
   return fmt(s.mean, digits) + " +- " + fmt(s.std, digits) + " [" + fmt(s.ci_lo, digits) + ", " + fmt(s.ci_hi, digits) + "]";
 }
 
-std::string scene_title(const std::string& w, const std::string& task, std::size_t scenes) {
-  return w == kPooled ? "pooled over " + std::to_string(scenes) + " (world, task)" : w + " / " + task;
+std::string scene_title(const ResultTable& t, const std::string& w, const std::string& task) {
+  for (const SceneGroup& g : t.groups)
+    if (g.world == w && g.task == task) {
+      const std::string n = std::to_string(g.members.size()) + " (world, task)";
+      if (w == kBySplit) return task + " worlds, pooled over " + n;
+      if (w == kByDifficulty) return task + " tasks, pooled over " + n;
+      return "pooled over " + n;
+    }
+  return w + " / " + task;
 }
 
 void stats_table(Writer& wr, const ResultTable& t, const std::string& w, const std::string& task) {
   const bool md = wr.f == TableFormat::kMarkdown, tex = wr.f == TableFormat::kLatex;
-  const std::string title = scene_title(w, task, t.scenes.size());
+  const std::string title = scene_title(t, w, task);
   if (md) wr.out << "### Statistics: " << title
                  << " (success [Wilson 95 % interval]; Upsilon, T and path over successful repetitions, Upsilon (all)"
                     " over every episode up to its end: mean +- std [95 % bootstrap interval of the mean])\n\n";
@@ -551,7 +586,7 @@ void pairs_table(Writer& wr, const ResultTable& t, const std::string& w, const s
   for (const PairTest& p : t.pairs)
     if (p.world == w && p.task == task) mine.push_back(&p);
   if (mine.empty()) return;
-  const std::string title = scene_title(w, task, t.scenes.size());
+  const std::string title = scene_title(t, w, task);
   if (md) wr.out << "### Paired tests: " << title
                  << " (A vs B on the same repetitions. Success: A only / B only, the paired difference A - B, exact"
                     " McNemar p / Holm-adjusted p, and the pairs an 80 % powered test of that difference would need."
@@ -601,7 +636,7 @@ void csv_cells(Writer& wr, const ResultTable& t, bool paper) {
   }
   wr.end_row();
   std::vector<std::pair<std::string, std::string>> scenes = t.scenes;
-  if (t.pooled) scenes.emplace_back(kPooled, kPooled);
+  for (const SceneGroup& g : t.groups) scenes.emplace_back(g.world, g.task);
   for (const auto& [w, task] : scenes)
     for (const auto& p : t.planners)
       for (const auto& g : t.globals) {
@@ -655,14 +690,20 @@ std::string format_table(const ResultTable& t, TableFormat f, bool paper) {
     return wr.out.str();
   }
   if (f == TableFormat::kCsvPairs) return format_pairs_csv(t);
-  for (const auto& [w, task] : t.scenes) {
-    table1_text(wr, t, w, task, paper);
-    stats_table(wr, t, w, task);
-    pairs_table(wr, t, w, task);
+  if (t.scenes.size() <= kMaxSceneTables) {
+    for (const auto& [w, task] : t.scenes) {
+      table1_text(wr, t, w, task, paper);
+      stats_table(wr, t, w, task);
+      pairs_table(wr, t, w, task);
+    }
+  } else {
+    wr.out << (f == TableFormat::kLatex ? "% " : "") << t.scenes.size()
+           << " (world, task) scenes: the tables per scene are left out here (capbench table DIR --format csv has "
+              "every cell); the pooled tables follow.\n\n";
   }
-  if (t.pooled) {
-    stats_table(wr, t, kPooled, kPooled);
-    pairs_table(wr, t, kPooled, kPooled);
+  for (const SceneGroup& g : t.groups) {
+    stats_table(wr, t, g.world, g.task);
+    pairs_table(wr, t, g.world, g.task);
   }
   return wr.out.str();
 }

@@ -24,6 +24,7 @@ struct EpisodeRow {
   std::optional<double> upsilon;  // [rad] over the episode up to its end, whatever its status
   std::optional<double> time_s;   // [s] time to goal (successful episodes)
   std::optional<double> path_m;   // [m] driven path length
+  std::string split, difficulty;  // a suite episode's world split and task bin ("" otherwise)
 };
 
 // The summary.json of every finished episode under DIR/episodes, sorted by episode id;
@@ -59,6 +60,17 @@ struct Cell {
 // The name of the pooled scene: a cell or pair with world and task kPooled holds every
 // (world, task) of the run.
 inline const std::string kPooled = "(all)";
+// The world of a group's cells and pairs: task is the split (train, test) or the
+// difficulty bin (easy, medium, hard) of a suite run's episodes.
+inline const std::string kBySplit = "(split)";
+inline const std::string kByDifficulty = "(difficulty)";
+
+// Cells pooled over the scenes of a group: (kPooled, kPooled) over all of them, then
+// for a suite run one group per split and per difficulty bin present.
+struct SceneGroup {
+  std::string world, task;
+  std::vector<std::pair<std::string, std::string>> members;  // (world, task)
+};
 
 // Planner A against planner B under one global source, over the repetitions both ran
 // on each (world, task); `world` and `task` are kPooled for the pooled comparison. The
@@ -83,7 +95,8 @@ struct ResultTable {
   // Present when the run has more than one (world, task): cells with world = task =
   // kPooled over all of them.
   bool pooled = false;
-  std::vector<PairTest> pairs;  // per scene (and pooled), in table order
+  std::vector<SceneGroup> groups;  // pooled first (when pooled), then by split and difficulty
+  std::vector<PairTest> pairs;  // per scene, then per group, in table order
   std::vector<EpisodeRow> rows;  // the episodes the table was built from
 
   const Cell* cell(const std::string& world, const std::string& task, const std::string& global,
@@ -105,6 +118,9 @@ TableFormat parse_table_format(const std::string& s);
 // and pooled. With `paper`, the published numbers of the paper's Table I are printed
 // beside ours. CSV: one row per cell (pooled cells included); csv-pairs: the paired
 // tests (format_pairs_csv).
+// Markdown and LaTeX print the per-scene tables only for runs of at most kMaxSceneTables
+// scenes (a suite's 500 would bury the pooled ones); CSV always has every cell.
+inline constexpr std::size_t kMaxSceneTables = 12;
 std::string format_table(const ResultTable& t, TableFormat f, bool paper);
 // The paired tests as CSV, one row per (scene, global, planner pair).
 std::string format_pairs_csv(const ResultTable& t);
