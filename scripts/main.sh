@@ -15,32 +15,47 @@ for w in worlds/hilliness.yaml worlds/forest.yaml; do
   "$bin" world info "$w" > "results/worlds/$name.json"
 done
 
-# The full run (time series included) stays in build/; results/table1 gets the small
-# outputs: tables, figures, run.json and the per-episode summary.json files.
-experiment=experiments/table1.yaml
-run_dir=build/runs/table1
-mkdir -p build
-# Validate the experiment file before any episode runs (exit 2 with one line if bad);
-# --resume continues an interrupted run instead of starting over.
-"$bin" run "$experiment" --out "$run_dir" --dry-run >/dev/null
-# Resume only a run that this same revision started: episodes of older code are stale.
+# Runs an experiment into build/runs/NAME (time series included), resuming only a run
+# that this same revision started (episodes of older code are stale), and copies the
+# small outputs into results/NAME: run.json, the per-episode summary.json files and the
+# tables.
 rev=$(git rev-parse HEAD 2>/dev/null || echo unknown)
-if [ -f "$run_dir/run.json" ] && ! grep -q "\"git_revision\": \"$rev\"" "$run_dir/run.json"; then
-  rm -rf "$run_dir"
-fi
-"$bin" run "$experiment" --out "$run_dir" --resume --no-table
+run_experiment() {
+  local experiment=$1 name=$2
+  local run_dir=build/runs/$name out=results/$name
+  mkdir -p build
+  # Validate the experiment file before any episode runs (exit 2 with one line if bad);
+  # --resume continues an interrupted run instead of starting over.
+  "$bin" run "$experiment" --out "$run_dir" --dry-run >/dev/null
+  if [ -f "$run_dir/run.json" ] && ! grep -q "\"git_revision\": \"$rev\"" "$run_dir/run.json"; then
+    rm -rf "$run_dir"
+  fi
+  "$bin" run "$experiment" --out "$run_dir" --resume --no-table
+  rm -rf "$out"
+  mkdir -p "$out/episodes"
+  cp "$run_dir/run.json" "$out/"
+  for d in "$run_dir"/episodes/*/; do
+    id=$(basename "$d")
+    mkdir -p "$out/episodes/$id"
+    cp "$d/summary.json" "$out/episodes/$id/"
+  done
+  "$bin" table "$run_dir" --format csv > "$out/table.csv"
+}
 
-out=results/table1
-rm -rf "$out"
-mkdir -p "$out/episodes"
-cp "$run_dir/run.json" "$out/"
-for d in "$run_dir"/episodes/*/; do
-  id=$(basename "$d")
-  mkdir -p "$out/episodes/$id"
-  cp "$d/summary.json" "$out/episodes/$id/"
-done
-"$bin" table "$run_dir" --paper --format md > "$out/table.md"
-"$bin" table "$run_dir" --paper --format csv > "$out/table.csv"
-"$bin" table "$run_dir" --format latex > "$out/table.tex"
-"$bin" figures "$run_dir" --out "$out/figures"
-cat "$out/table.md"
+# The paper's Table I (experiments/table1.yaml), with the paper's numbers beside ours.
+run_experiment experiments/table1.yaml table1
+"$bin" table build/runs/table1 --paper --format md > results/table1/table.md
+"$bin" table build/runs/table1 --paper --format csv > results/table1/table.csv
+"$bin" table build/runs/table1 --format latex > results/table1/table.tex
+"$bin" figures build/runs/table1 --out results/table1/figures
+
+# The small suite (suites/rough-small.yaml): 12 generated worlds of the six families,
+# 2 tasks each proved drivable by the route check, the four local planners with the
+# target only; tables pooled, per split and per difficulty bin.
+rm -rf build/suites/rough-small
+"$bin" suite generate suites/rough-small.yaml --out build/suites/rough-small --quiet
+run_experiment build/suites/rough-small/experiment.yaml rough-small
+"$bin" table build/runs/rough-small --format md > results/rough-small/table.md
+cp build/suites/rough-small/difficulty.md build/suites/rough-small/suite.json results/rough-small/
+
+cat results/table1/table.md
