@@ -18,6 +18,16 @@ GeneratedTerrain gen(const std::string& yaml) {
   return t;
 }
 
+// The field an InputError names for a terrain, or "no error".
+std::string field_of(const std::string& yaml) {
+  try {
+    gen(yaml);
+  } catch (const InputError& e) {
+    return e.field();
+  }
+  return "no error";
+}
+
 double max_normal_error(const GeneratedTerrain& t) {
   double err = 0;
   const auto& g = t.ground.geometry();
@@ -260,14 +270,6 @@ TEST(Generators, TerracesRiseByTheirStepOnFacesOfTheirRun) {
 }
 
 TEST(Generators, FamilyKeysAreValidatedWithTheirNames) {
-  const auto field_of = [](const std::string& yaml) {
-    try {
-      gen(yaml);
-    } catch (const InputError& e) {
-      return e.field();
-    }
-    return std::string("no error");
-  };
   EXPECT_EQ(field_of("{generator: craters, size: [10, 10], crater_radius: [3, 1]}"), "terrain.crater_radius");
   EXPECT_EQ(field_of("{generator: ridges, size: [10, 10], ridge_spacing: 2, ridge_half_width: 1.5}"),
             "terrain.ridge_half_width");
@@ -309,14 +311,6 @@ TEST(Generators, AMixtureIsTheSumOfItsComponentsAndTheirTrees) {
 }
 
 TEST(Generators, AMixturesKeysAreItsOwnAndItsComponentsAreChecked) {
-  const auto field_of = [](const std::string& yaml) {
-    try {
-      gen(yaml);
-    } catch (const InputError& e) {
-      return e.field();
-    }
-    return std::string("no error");
-  };
   EXPECT_EQ(field_of("{generator: mixture, size: [10, 10]}"), "terrain.components");
   EXPECT_EQ(field_of("{generator: mixture, size: [10, 10], components: [{generator: plane, size: [5, 5]}]}"),
             "terrain.components[0].size");
