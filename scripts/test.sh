@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Set-up, build and test on a fresh Debian 12 machine: the README's test command and
-# what .ci/run calls. Runs every stage in turn, each in its own build folder:
+# what .ci/run calls. `bash scripts/test.sh` runs the quick stage (ci: the whole normal
+# suite, about 11 min from a fresh clone on 2 cores); `bash scripts/test.sh full` runs
+# every stage in turn, each in its own build folder:
 #   ci    the suite with warnings as errors (build/ci)
 #   asan  the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
 #         (build/asan)
@@ -15,7 +17,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 
-stages=${CAPBENCH_STAGES:-"ci slurm asan fuzz"}
+case "${1:-quick}" in
+  quick) default_stages="ci" ;;
+  full) default_stages="ci slurm asan fuzz" ;;
+  *) echo "usage: bash scripts/test.sh [quick|full]" >&2; exit 2 ;;
+esac
+stages=${CAPBENCH_STAGES:-$default_stages}
 if [ -n "${CAPBENCH_PRESET:-}" ]; then stages="$CAPBENCH_PRESET"; fi
 
 # Sanitizer reports end the process with an error; a leak report too (exit code 23).
