@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "capbench/planners/dense_qp.hpp"
 #include "capbench/worlds/error.hpp"
 
 namespace capbench {
@@ -31,6 +32,9 @@ void MpcConfig::fields(settings::Visitor& v) {
   v.number("yaw_accel_max", yaw_accel_max, above("rad/s^2", 0, 200, "|domega/dt| bound"));
   v.number("rate_weight", rate_weight, closed("", 0, kBig, "weight of the rate hinge beyond the first step"));
   v.integer("max_iterations", max_iterations, closed("", 1, 1000, "Ceres iterations per solve"));
+  v.choice("solver", solver, {"ceres", "qp"},
+           settings::described("ceres: LM with box bounds and a rate hinge; qp: the exact QP, rate bounds as "
+                               "constraints (active set)"));
 }
 
 void MpcConfig::take_limits(const MotionLimits& l) {
@@ -202,6 +206,18 @@ MpcCommand MpcTracker::compute(const Pose2& pose, const TimedTrajectory& traj, d
   }
 
   std::vector<double> u(2 * n);
+  if (cfg_.solver == "qp") {
+    if (!solve_qp(ref, pose, lo, hi, prev_v, prev_omega, u, out)) {
+      warm_.clear();
+      return out;
+    }
+    warm_ = u;
+    out.inputs = u;
+    out.v = std::clamp(u[0], lo[0], hi[0]);
+    out.omega = std::clamp(u[1], lo[1], hi[1]);
+    out.ok = true;
+    return out;
+  }
   const bool warm = static_cast<int>(warm_.size()) == 2 * n;
   for (int k = 0; k < n; ++k) {
     u[2 * k] = warm ? warm_[2 * k] : ref.v[k];
@@ -239,10 +255,73 @@ MpcCommand MpcTracker::compute(const Pose2& pose, const TimedTrajectory& traj, d
     return out;
   }
   warm_ = u;
+  out.inputs = u;
   out.v = std::clamp(u[0], lo[0], hi[0]);
   out.omega = std::clamp(u[1], lo[1], hi[1]);
   out.ok = true;
   return out;
+}
+
+bool MpcTracker::solve_qp(const MpcReference& ref, const Pose2& pose, const std::vector<double>& lo,
+                          const std::vector<double>& hi, double prev_v, double prev_omega, std::vector<double>& u,
+                          MpcCommand& out) {
+  const int n = cfg_.horizon, np = 2 * n;
+  // The residuals are linear in u once the hinge is off: r(u) = J u + r0, so the cost
+  // 1/2 |r|^2 is 1/2 u' H u + g' u + 1/2 |r0|^2 with H = J'J, g = J' r0.
+  MpcConfig lin = cfg_;
+  lin.rate_weight = 0.0;
+  const MpcResiduals plain(lin, ref, pose);
+  const int nr = plain.num_residuals();
+  std::vector<double> zero(static_cast<std::size_t>(np), 0.0), r0(static_cast<std::size_t>(nr)),
+      jac(static_cast<std::size_t>(nr) * np);
+  plain.evaluate(zero.data(), r0.data(), jac.data());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jac.data(), nr, np);
+  const Eigen::Map<const Eigen::VectorXd> rv(r0.data(), nr);
+  const Eigen::MatrixXd H = J.transpose() * J;
+  const Eigen::VectorXd g = J.transpose() * rv;
+
+  // C u <= d: the boxes (upper, then lower, per input), then the rate bounds between
+  // consecutive steps in both directions.
+  const int rows = 2 * np + 4 * (n - 1);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, np);
+  Eigen::VectorXd d(rows);
+  for (int j = 0; j < np; ++j) {
+    C(2 * j, j) = 1.0;
+    d(2 * j) = hi[static_cast<std::size_t>(j)];
+    C(2 * j + 1, j) = -1.0;
+    d(2 * j + 1) = -lo[static_cast<std::size_t>(j)];
+  }
+  const double limit[2] = {cfg_.accel_max * cfg_.dt, cfg_.yaw_accel_max * cfg_.dt};
+  for (int k = 1, r = 2 * np; k < n; ++k)
+    for (int c = 0; c < 2; ++c, r += 2) {
+      C(r, 2 * k + c) = 1.0, C(r, 2 * (k - 1) + c) = -1.0, d(r) = limit[c];
+      C(r + 1, 2 * k + c) = -1.0, C(r + 1, 2 * (k - 1) + c) = 1.0, d(r + 1) = limit[c];
+    }
+
+  // A feasible start: the last solution if it still is one, else the previous command
+  // held over the horizon (inside every step's box and rate bound).
+  Eigen::VectorXd x0(np);
+  bool warm = static_cast<int>(warm_.size()) == np;
+  if (warm) {
+    for (int j = 0; j < np; ++j) x0(j) = warm_[static_cast<std::size_t>(j)];
+    warm = ((C * x0 - d).array() <= 1e-12).all();
+  }
+  if (!warm)
+    for (int k = 0; k < n; ++k) {
+      x0(2 * k) = std::clamp(std::clamp(prev_v, cfg_.v_min, cfg_.v_max), lo[2 * k], hi[2 * k]);
+      x0(2 * k + 1) = std::clamp(std::clamp(prev_omega, -cfg_.omega_max, cfg_.omega_max), lo[2 * k + 1], hi[2 * k + 1]);
+    }
+  const DenseQpResult qp = solve_dense_qp(H, g, C, d, x0, 10 * np, warm ? warm_active_ : std::vector<int>{});
+  warm_active_ = qp.active;
+  out.iterations = qp.iterations;
+  out.cost = qp.objective + 0.5 * rv.squaredNorm();
+  const bool finite = qp.x.allFinite();
+  if (!finite) {
+    out.message = "non-finite MPC input";
+    return false;
+  }
+  for (int j = 0; j < np; ++j) u[static_cast<std::size_t>(j)] = qp.x(j);
+  return true;
 }
 
 }  // namespace capbench

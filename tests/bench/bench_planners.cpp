@@ -1,5 +1,6 @@
-// One full CAP replanning cycle on an 8 x 8 m, 0.1 m local map of hilliness: the
-// normal field, then the optimisation warm-started from the previous band.
+// The planners' benchmarks: one full CAP replanning cycle on an 8 x 8 m, 0.1 m local
+// map of hilliness (the normal field, then the optimisation warm-started from the
+// previous band), and one solve of the tracker's MPC (BM_MpcSolve, below).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -7,10 +8,12 @@
 #include <cmath>
 #include <ctime>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "capbench/planners/cap_planner.hpp"
 #include "capbench/planners/ground_normal_field.hpp"
+#include "capbench/planners/mpc_tracker.hpp"
 #include "capbench/worlds/terrain_map.hpp"
 #include "capbench/worlds/world.hpp"
 
@@ -124,5 +127,73 @@ void BM_CapReplanCycleCeres(benchmark::State& state) {
   replan_cycle(state, cfg);
 }
 BENCHMARK(BM_CapReplanCycleCeres)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// One tracker solve (N = 10, 20 inputs) on the states of a closed loop along a
+// reference too fast and too twisty for the bounds, so that speed and rate bounds bind
+// (the tests' MpcTrackerQp.EveryRateBoundHoldsOverTheHorizon): the exact QP
+// (mpc.solver = qp) and the Ceres form, on the same 160 states in turn, warm-started
+// from the previous step as in an episode.
+struct MpcStep {
+  capbench::Pose2 pose;
+  double t = 0, v = 0, w = 0;
+};
+const capbench::TimedTrajectory& mpc_reference() {
+  static const capbench::TimedTrajectory traj = [] {
+    capbench::TimedTrajectory t;
+    for (int k = 0; k <= 200; ++k) {
+      const double s = 0.1 * k;
+      t.poses.push_back({3.0 * s, 2.0 * std::sin(2.0 * s), std::atan2(4.0 * std::cos(2.0 * s), 3.0)});
+    }
+    t.dt.assign(200, 0.1);
+    return t;
+  }();
+  return traj;
+}
+const std::vector<MpcStep>& mpc_steps() {
+  static const std::vector<MpcStep> steps = [] {
+    capbench::MpcConfig cfg;
+    cfg.solver = "qp";
+    capbench::MpcTracker mpc(cfg);
+    std::vector<MpcStep> out;
+    MpcStep st;
+    for (int i = 0; i < 160; ++i, st.t += 0.05) {
+      out.push_back(st);
+      const capbench::MpcCommand c = mpc.compute(st.pose, mpc_reference(), st.t, st.v, st.w, 0.05);
+      st.v = c.v, st.w = c.omega;
+      const double mid = st.pose.yaw + 0.025 * st.w;
+      st.pose.x += 0.05 * st.v * std::cos(mid);
+      st.pose.y += 0.05 * st.v * std::sin(mid);
+      st.pose.yaw = capbench::wrap_angle(st.pose.yaw + 0.05 * st.w);
+    }
+    return out;
+  }();
+  return steps;
+}
+void mpc_solve(benchmark::State& state, const std::string& solver) {
+  capbench::MpcConfig cfg;
+  cfg.solver = solver;
+  capbench::MpcTracker mpc(cfg);
+  const auto& steps = mpc_steps();
+  std::vector<double> us;
+  std::size_t i = 0;
+  double iterations = 0;
+  for (auto _ : state) {
+    const MpcStep& st = steps[i];
+    const auto t0 = std::chrono::steady_clock::now();
+    const capbench::MpcCommand c = mpc.compute(st.pose, mpc_reference(), st.t, st.v, st.w, 0.05);
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    benchmark::DoNotOptimize(c.v);
+    iterations += c.iterations;
+    if (++i == steps.size()) i = 0, mpc.reset();
+  }
+  std::sort(us.begin(), us.end());
+  state.counters["median_us"] = percentile(us, 0.5);
+  state.counters["p99_us"] = percentile(us, 0.99);
+  state.counters["iterations"] = iterations / static_cast<double>(state.iterations());
+}
+void BM_MpcSolve(benchmark::State& state) { mpc_solve(state, "qp"); }
+BENCHMARK(BM_MpcSolve)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+void BM_MpcSolveCeres(benchmark::State& state) { mpc_solve(state, "ceres"); }
+BENCHMARK(BM_MpcSolveCeres)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 }  // namespace

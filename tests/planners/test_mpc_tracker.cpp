@@ -262,5 +262,107 @@ TEST(MpcTracker, EmptyReferenceIsAFailureNotACrash) {
   EXPECT_FALSE(c.message.empty());
 }
 
+// ---- solver = qp: the exact QP ----------------------------------------------------
+
+MpcConfig qp_config() {
+  MpcConfig c;
+  c.solver = "qp";
+  return c;
+}
+
+TEST(MpcTrackerQp, TracksALineAndACircleAsCeresDoes) {
+  // The scenarios of TracksStraightLineFromAnOffset and TracksCircle, same bounds.
+  const auto line = make_traj([](double t) { return Pose2{0.6 * t, 0.0, 0.0}; }, 20.0);
+  const RunStats q = run_closed_loop(line, {0.0, 0.3, 0.2}, 15.0, 8.0, qp_config());
+  const RunStats c = run_closed_loop(line, {0.0, 0.3, 0.2}, 15.0, 8.0);
+  EXPECT_TRUE(q.all_ok);
+  EXPECT_LT(q.max_err_after_settle, 0.03);
+  EXPECT_LT(q.final_err, 0.01);
+  EXPECT_NEAR(q.max_err_after_settle, c.max_err_after_settle, 0.01);
+  const double radius = 3.0, speed = 0.6, w = speed / radius;
+  const auto circle = make_traj(
+      [&](double t) { return Pose2{radius * std::sin(w * t), radius * (1 - std::cos(w * t)), wrap_angle(w * t)}; },
+      40.0);
+  const RunStats qc = run_closed_loop(circle, {0.0, -0.2, 0.0}, 30.0, 6.0, qp_config());
+  const RunStats cc = run_closed_loop(circle, {0.0, -0.2, 0.0}, 30.0, 6.0);
+  EXPECT_TRUE(qc.all_ok);
+  EXPECT_LT(qc.max_err_after_settle, 0.05);
+  EXPECT_LT(qc.final_err, 0.03);
+  EXPECT_NEAR(qc.max_err_after_settle, cc.max_err_after_settle, 0.01);
+}
+
+// Every step of a too-fast, too-twisty reference: the QP's whole input sequence keeps
+// every rate bound (the hinge of the Ceres form lets later steps exceed them), and it
+// is optimal: its cost is at most that of Ceres' solution whenever that one is feasible.
+TEST(MpcTrackerQp, EveryRateBoundHoldsOverTheHorizon) {
+  const auto ref = make_traj(
+      [](double t) { return Pose2{3.0 * t, 2.0 * std::sin(2.0 * t), wrap_angle(std::atan2(4.0 * std::cos(2.0 * t), 3.0))}; },
+      20.0);
+  MpcTracker qp(qp_config()), lm;
+  const MpcConfig cfg = qp_config();
+  const double lim_v = cfg.accel_max * cfg.dt, lim_w = cfg.yaw_accel_max * cfg.dt;
+  int qp_violations = 0, lm_violations = 0, steps = 0;
+  double v = 0, w = 0;
+  Pose2 p{0, 0, 0};
+  const auto violations = [&](const std::vector<double>& u) {
+    int n = 0;
+    for (std::size_t k = 2; k + 1 < u.size(); k += 2) {
+      n += std::abs(u[k] - u[k - 2]) > lim_v + 1e-9;
+      n += std::abs(u[k + 1] - u[k - 1]) > lim_w + 1e-9;
+    }
+    return n;
+  };
+  for (double t = 0; t < 8.0; t += 0.05, ++steps) {
+    const MpcCommand a = qp.compute(p, ref, t, v, w, 0.05);
+    const MpcCommand b = lm.compute(p, ref, t, v, w, 0.05);
+    ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+    ASSERT_EQ(a.inputs.size(), 20u);
+    qp_violations += violations(a.inputs);
+    lm_violations += violations(b.inputs);
+    for (std::size_t j = 0; j < a.inputs.size(); j += 2) {
+      EXPECT_LE(a.inputs[j], cfg.v_max + 1e-12);
+      EXPECT_GE(a.inputs[j], cfg.v_min - 1e-12);
+      EXPECT_LE(std::abs(a.inputs[j + 1]), cfg.omega_max + 1e-12);
+    }
+    if (violations(b.inputs) == 0) {
+      EXPECT_LE(a.cost, b.cost * (1 + 1e-9) + 1e-12) << "t = " << t;
+    }
+    v = a.v, w = a.omega;
+    p = integrate(p, v, w, 0.05);
+  }
+  EXPECT_EQ(qp_violations, 0);
+  EXPECT_GT(lm_violations, 0);  // the reference does push the bounds
+}
+
+// Where no bound is active the two solvers solve the same least squares.
+TEST(MpcTrackerQp, WithoutActiveBoundsItIsCeresLeastSquares) {
+  const auto line = make_traj([](double t) { return Pose2{0.3 * t, 0.05 * t, std::atan2(0.05, 0.3)}; }, 10.0);
+  MpcTracker qp(qp_config()), lm;
+  // Near the reference's pose at t = 1 s, (0.3, 0.05), at about its speed.
+  const Pose2 robot{0.32, 0.04, std::atan2(0.05, 0.3) + 0.05};
+  const MpcCommand a = qp.compute(robot, line, 1.0, 0.3, 0.0, 0.05);
+  const MpcCommand b = lm.compute(robot, line, 1.0, 0.3, 0.0, 0.05);
+  ASSERT_TRUE(a.ok && b.ok);
+  // The premise: nothing binds (speed, yaw rate, their changes).
+  const MpcConfig cfg = qp_config();
+  for (std::size_t j = 0; j < a.inputs.size(); j += 2) {
+    ASSERT_LT(a.inputs[j], cfg.v_max - 1e-3);
+    ASSERT_LT(std::abs(a.inputs[j + 1]), cfg.omega_max - 1e-3);
+    const double pv = j ? a.inputs[j - 2] : 0.3, pw = j ? a.inputs[j - 1] : 0.0, t = j ? cfg.dt : 0.05;
+    ASSERT_LT(std::abs(a.inputs[j] - pv), cfg.accel_max * t - 1e-4) << j;
+    ASSERT_LT(std::abs(a.inputs[j + 1] - pw), cfg.yaw_accel_max * t - 1e-4) << j;
+  }
+  for (std::size_t j = 0; j < a.inputs.size(); ++j) EXPECT_NEAR(a.inputs[j], b.inputs[j], 1e-6) << j;
+  EXPECT_NEAR(a.cost, b.cost, 1e-9);
+}
+
+TEST(MpcTrackerQp, RepeatsBitwise) {
+  const auto ref = make_traj([](double t) { return Pose2{0.6 * t, 0.4 * std::sin(t), std::atan2(0.4 * std::cos(t), 0.6)}; }, 15.0);
+  const RunStats a = run_closed_loop(ref, {0.0, 0.1, 0.1}, 8.0, 1.0, qp_config());
+  const RunStats b = run_closed_loop(ref, {0.0, 0.1, 0.1}, 8.0, 1.0, qp_config());
+  EXPECT_EQ(a.final_err, b.final_err);
+  EXPECT_EQ(a.max_err_after_settle, b.max_err_after_settle);
+}
+
 }  // namespace
 }  // namespace capbench

@@ -11,13 +11,16 @@
 //   e(k+1) = A_k e(k) + B_k u~(k),
 //   A_k = [1 0 -v_r sin(yaw_r) T; 0 1 v_r cos(yaw_r) T; 0 0 1],
 //   B_k = [cos(yaw_r) T 0; sin(yaw_r) T 0; 0 T].
-// Cost: sum_{k=1..N} e(k)' Q e(k) + sum_{k=0..N-1} u~(k)' R u~(k), plus a hinge penalty
-// on input-rate violations. The solver is Ceres (Levenberg-Marquardt with parameter
-// bounds). The unknowns are the absolute inputs u(k) = (v, omega), so the speed bounds
-// are exact box bounds; the rate bounds are exact box bounds for u(0) (the only input
-// ever applied: the box around the previous command) and are enforced for later
-// steps by the box of inputs reachable from the previous command plus the hinge
-// penalty between consecutive steps (Ceres has no general linear constraints).
+// Cost: sum_{k=1..N} e(k)' Q e(k) + sum_{k=0..N-1} u~(k)' R u~(k). The unknowns are the
+// absolute inputs u(k) = (v, omega), so the speed bounds are box bounds; the rate
+// bound between the previous command and u(0) is a box too (the only input ever
+// applied). Two solvers (`solver`):
+//   ceres: Levenberg-Marquardt with parameter bounds; the rate bounds between later
+//          steps become the box of inputs reachable from the previous command plus a
+//          hinge penalty (`rate_weight`), as Ceres has no general linear constraints;
+//   qp:    the problem as what it is, a convex QP, solved exactly (dense_qp.hpp) with
+//          every rate bound as a linear constraint and no hinge; warm-started from the
+//          previous solution when that is still feasible.
 #include <string>
 #include <vector>
 
@@ -46,6 +49,7 @@ struct MpcConfig {
   double yaw_accel_max = 3.0;  // [rad/s^2] |domega/dt| bound
   double rate_weight = 100.0;  // weight of the rate hinge beyond the first step
   int max_iterations = 30;     // Ceres iterations per solve (a count, so results repeat)
+  std::string solver = "ceres";  // ceres | qp (see above)
 
   // The declaration of every field (settings.hpp): key, unit, range, description.
   void fields(settings::Visitor& v);
@@ -96,7 +100,8 @@ struct MpcCommand {
   double v = 0.0;        // [m/s]
   double omega = 0.0;    // [rad/s]
   double cost = 0.0;     // final cost of the solve
-  int iterations = 0;    // Ceres iterations used
+  int iterations = 0;    // Ceres iterations, or the QP's active-set changes
+  std::vector<double> inputs;  // the whole solution (v_0, omega_0, v_1, ...), N pairs
   bool ok = false;       // false: the solver failed or gave a non-finite input (v = omega = 0 then)
   std::string message;   // why, when !ok
 };
@@ -113,12 +118,20 @@ class MpcTracker {
   MpcCommand compute(const Pose2& pose, const TimedTrajectory& traj, double t_ref, double prev_v, double prev_omega,
                      double dt_since_last);
   // Forgets the warm start (a new trajectory source or episode).
-  void reset() { warm_.clear(); }
+  void reset() {
+    warm_.clear();
+    warm_active_.clear();
+  }
   const MpcConfig& config() const { return cfg_; }
 
  private:
+  // The exact QP of one control step (solver = qp), into u.
+  bool solve_qp(const MpcReference& ref, const Pose2& pose, const std::vector<double>& lo,
+                const std::vector<double>& hi, double prev_v, double prev_omega, std::vector<double>& u,
+                MpcCommand& out);
   MpcConfig cfg_;
-  std::vector<double> warm_;  // last solution, shifted by one step on reuse
+  std::vector<double> warm_;  // last solution (the start of the next solve)
+  std::vector<int> warm_active_;  // solver = qp: the last solve's working set
 };
 
 }  // namespace capbench
