@@ -206,18 +206,24 @@ MpcCommand MpcTracker::compute(const Pose2& pose, const TimedTrajectory& traj, d
   }
 
   std::vector<double> u(2 * n);
-  if (cfg_.solver == "qp") {
-    if (!solve_qp(ref, pose, lo, hi, prev_v, prev_omega, u, out)) {
-      warm_.clear();
-      return out;
-    }
-    warm_ = u;
-    out.inputs = u;
-    out.v = std::clamp(u[0], lo[0], hi[0]);
-    out.omega = std::clamp(u[1], lo[1], hi[1]);
-    out.ok = true;
+  const bool solved = cfg_.solver == "qp" ? solve_qp(ref, pose, lo, hi, prev_v, prev_omega, u, out)
+                                          : solve_ceres(residuals, ref, lo, hi, u, out);
+  if (!solved) {
+    warm_.clear();
+    warm_active_.clear();
     return out;
   }
+  warm_ = u;
+  out.inputs = u;
+  out.v = std::clamp(u[0], lo[0], hi[0]);
+  out.omega = std::clamp(u[1], lo[1], hi[1]);
+  out.ok = true;
+  return out;
+}
+
+bool MpcTracker::solve_ceres(const MpcResiduals& residuals, const MpcReference& ref, const std::vector<double>& lo,
+                             const std::vector<double>& hi, std::vector<double>& u, MpcCommand& out) {
+  const int n = cfg_.horizon;
   const bool warm = static_cast<int>(warm_.size()) == 2 * n;
   for (int k = 0; k < n; ++k) {
     u[2 * k] = warm ? warm_[2 * k] : ref.v[k];
@@ -250,16 +256,10 @@ MpcCommand MpcTracker::compute(const Pose2& pose, const TimedTrajectory& traj, d
   out.cost = summary.final_cost;
   const bool finite = std::all_of(u.begin(), u.end(), [](double x) { return std::isfinite(x); });
   if (!summary.IsSolutionUsable() || !finite) {
-    warm_.clear();
     out.message = !finite ? "non-finite MPC input" : "MPC solve failed: " + summary.message;
-    return out;
+    return false;
   }
-  warm_ = u;
-  out.inputs = u;
-  out.v = std::clamp(u[0], lo[0], hi[0]);
-  out.omega = std::clamp(u[1], lo[1], hi[1]);
-  out.ok = true;
-  return out;
+  return true;
 }
 
 bool MpcTracker::solve_qp(const MpcReference& ref, const Pose2& pose, const std::vector<double>& lo,

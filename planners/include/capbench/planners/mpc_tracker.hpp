@@ -125,6 +125,10 @@ class MpcTracker {
   const MpcConfig& config() const { return cfg_; }
 
  private:
+  // One control step's inputs into u (solver = ceres, warm-started from warm_); false
+  // with out.message when the solve fails.
+  bool solve_ceres(const MpcResiduals& residuals, const MpcReference& ref, const std::vector<double>& lo,
+                   const std::vector<double>& hi, std::vector<double>& u, MpcCommand& out);
   // The exact QP of one control step (solver = qp), into u.
   bool solve_qp(const MpcReference& ref, const Pose2& pose, const std::vector<double>& lo,
                 const std::vector<double>& hi, double prev_v, double prev_omega, std::vector<double>& u,
