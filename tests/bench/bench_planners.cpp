@@ -128,6 +128,24 @@ void BM_CapReplanCycleCeres(benchmark::State& state) {
 }
 BENCHMARK(BM_CapReplanCycleCeres)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
+// The same cycle with fewer outer x inner iterations than TEB's 4 x 5 (cap.outer_iterations,
+// cap.inner_iterations): what each round of the solve costs.
+void BM_CapReplanCycleIterations(benchmark::State& state) {
+  capbench::CapConfig cfg;
+  cfg.teb.outer_iterations = static_cast<int>(state.range(0));
+  cfg.teb.inner_iterations = static_cast<int>(state.range(1));
+  replan_cycle(state, cfg);
+}
+BENCHMARK(BM_CapReplanCycleIterations)
+    ->ArgNames({"outer", "inner"})
+    ->Args({4, 5})
+    ->Args({3, 5})
+    ->Args({2, 5})
+    ->Args({4, 3})
+    ->Args({3, 3})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
 // One tracker solve (N = 10, 20 inputs) on the states of a closed loop along a
 // reference too fast and too twisty for the bounds, so that speed and rate bounds bind
 // (the tests' MpcTrackerQp.EveryRateBoundHoldsOverTheHorizon): the exact QP
