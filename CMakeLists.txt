@@ -21,7 +21,7 @@ if(CAPBENCH_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
-include(CapbenchDependencies)
+include(capbenchDependencies)
 include(CapbenchHelpers)
 
 # The directory the binaries look in for built-in worlds and robots, and for ../shared/data.

@@ -1,12 +1,15 @@
 #include <iostream>
+#include <string>
 
 #include "capbench/experiments/cli.hpp"
+#include "capbench/version.hpp"
 #include "capbench/worlds/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"capbench: rough-terrain navigation benchmark (CAP and baselines on Bullet worlds)", "capbench"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "capbench 0.1.0");
+  app.set_version_flag("--version", "capbench " CAPBENCH_VERSION_STRING " (planner plugin ABI " +
+                                        std::to_string(CAPBENCH_PLANNER_PLUGIN_ABI) + ")");
   capbench::add_world_commands(app);
   capbench::add_drive_command(app);
   capbench::add_plan_command(app);

@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 
 #include "../support/run_cli.hpp"
+#include "capbench/version.hpp"
 
 using namespace capbench::testing;
 
@@ -45,4 +49,19 @@ TEST(CliWorld, UsageAndBadInputExitTwoWithOneLine) {
   EXPECT_EQ(count_lines(m.err), 1) << m.err;
   EXPECT_NE(m.err.find("/no/such/world.yaml"), std::string::npos);
   EXPECT_TRUE(m.out.empty());
+}
+
+// --version says the project's version (CMakeLists.txt's project(... VERSION), through
+// the generated version.hpp) and the planner plugin ABI a plugin must be built for.
+TEST(CliWorld, VersionIsTheProjectVersionAndThePluginAbi) {
+  std::ifstream f(source_dir() + "/CMakeLists.txt");
+  std::stringstream text;
+  text << f.rdbuf();
+  std::smatch m;
+  const std::string cmake = text.str();
+  ASSERT_TRUE(std::regex_search(cmake, m, std::regex(R"(project\(capbench VERSION ([0-9.]+))")));
+  EXPECT_EQ(m[1].str(), CAPBENCH_VERSION_STRING);
+  const CliResult r = run_cli("--version");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "capbench " + m[1].str() + " (planner plugin ABI " + std::to_string(CAPBENCH_PLANNER_PLUGIN_ABI) + ")\n");
 }
