@@ -138,8 +138,7 @@ namespace {
 class CapsizeHook final : public TebTermHook {
  public:
   CapsizeHook(const GroundNormalField& f, const RobotModel& m, const CapConfig& c)
-      : field_(f),
-        model_(m),
+      : model_(m),
         cfg_(c),
         normal_(c.normal == CapNormal::kContactPlane ? PoseNormal(f, m) : PoseNormal(f)),
         xi_none_(none_tilt(m, c.tip_margin)),
@@ -218,7 +217,6 @@ class CapsizeHook final : public TebTermHook {
     *theta_c = to.theta_c(yaw);
   }
 
-  const GroundNormalField& field_;
   const RobotModel& model_;
   const CapConfig& cfg_;
   PoseNormal normal_;  // cap.normal
