@@ -67,15 +67,18 @@ void print_text(const RobotSpec& r) {
             << "  pitch  " << fmt(r.pitch_tip_angle() * kDeg, "%.2f")
             << " deg = atan((wheelbase / 2) / com_height) = atan(" << fmt(r.wheelbase / 2) << " / " << fmt(r.com_height)
             << ")\n";
-  if (!r.source.inertia.empty()) {
-    const auto& i = r.source.inertia;
-    std::cout << "from the URDF, not used by the simulator (a box's inertia, the centre of mass over the middle of the "
-                 "wheels):\n"
-              << "  inertia about the centre of mass [kg m^2]: ixx " << fmt(i[0]) << ", iyy " << fmt(i[1]) << ", izz "
-              << fmt(i[2]) << ", ixy " << fmt(i[3]) << ", ixz " << fmt(i[4]) << ", iyz " << fmt(i[5]) << "\n"
+  const auto i = r.chassis_inertia();
+  std::cout << "chassis inertia about the centre of mass, as the simulator uses it (from "
+            << r.inertia_source() << ": "
+            << (r.inertia.empty() ? "a solid box of body_length x body_width x body_height"
+                                  : "every link's inertial, the wheels included")
+            << ", for the total mass) [kg m^2]:\n"
+            << "  ixx " << fmt(i[0]) << ", iyy " << fmt(i[1]) << ", izz " << fmt(i[2]) << ", ixy " << fmt(i[3])
+            << ", ixz " << fmt(i[4]) << ", iyz " << fmt(i[5]) << "\n";
+  if (!r.source.com_offset.empty())
+    std::cout << "from the URDF, not used by the simulator (it puts the centre of mass over the middle of the wheels):\n"
               << "  centre of mass from the middle of the wheels [m]: x " << fmt(r.source.com_offset[0]) << ", y "
               << fmt(r.source.com_offset[1]) << "\n";
-  }
 }
 
 void print_json(const RobotSpec& r) {
@@ -94,13 +97,15 @@ void print_json(const RobotSpec& r) {
                      {"pitch_rad", r.pitch_tip_angle()},
                      {"roll_deg", r.roll_tip_angle() * kDeg},
                      {"pitch_deg", r.pitch_tip_angle() * kDeg}};
+  // What the simulator gives the chassis: ixx, iyy, izz, ixy, ixz, iyz about the centre of mass.
+  j["inertia"] = {{"source", r.inertia_source()}, {"kg_m2", r.chassis_inertia()}};
   if (!r.source.urdf.empty()) {
     nlohmann::ordered_json u;
     u["base_link"] = r.source.base_link;
     u["wheel_joints"] = r.source.wheel_joints;  // front left, front right, rear left, rear right
-    // Read but not used by the simulator.
-    u["inertia_kg_m2"] = r.source.inertia;  // ixx, iyy, izz, ixy, ixz, iyz about the centre of mass
-    u["com_offset_m"] = r.source.com_offset;  // x, y from the middle of the wheels
+    u["urdf_hash"] = r.source.urdf_hash;
+    u["inertia_kg_m2"] = r.inertia;  // the URDF's, for its own mass: ixx, iyy, izz, ixy, ixz, iyz about the centre of mass
+    u["com_offset_m"] = r.source.com_offset;  // x, y from the middle of the wheels: not used by the simulator
     j["urdf_model"] = u;
   }
   std::cout << j.dump(2) << "\n";

@@ -118,7 +118,13 @@ nlohmann::ordered_json suite_record(const World& world, const std::string& task)
 
 nlohmann::ordered_json to_json(const EpisodeConfig& c) { return settings::to_json(settings::of(c)); }
 
-nlohmann::ordered_json to_json(const RobotSpec& r) { return settings::to_json(settings::of(r)); }
+// The settings, and the URDF's inertia tensor where the robot has one (not a setting:
+// a robot without one records exactly its settings, as before there was one).
+nlohmann::ordered_json to_json(const RobotSpec& r) {
+  nlohmann::ordered_json j = settings::to_json(settings::of(r));
+  if (!r.inertia.empty()) j["inertia"] = r.inertia;  // [kg m^2] ixx, iyy, izz, ixy, ixz, iyz about the centre of mass
+  return j;
+}
 
 nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask& task, const EpisodeConfig& cfg,
                                        const GroundContact& ground, const RobotSpec& robot,
@@ -159,6 +165,12 @@ nlohmann::ordered_json episode_summary(const EpisodeResult& r, const EpisodeTask
   nlohmann::ordered_json c = to_json(cfg);
   c["ground"] = settings::to_json(settings::of(ground));
   nlohmann::ordered_json rj = {{"file", p.robot_file}, {"file_hash", p.robot_file_hash}};
+  // The URDF the robot file names, as it names it (relative to the robot file), and the
+  // hash of the bytes read: provenance, as the robot file's own.
+  if (!robot.source.urdf_given.empty()) {
+    rj["urdf"] = robot.source.urdf_given;
+    rj["urdf_hash"] = robot.source.urdf_hash;
+  }
   rj.update(to_json(robot));
   c["robot"] = rj;
   c["planner"] = p.planner_config;

@@ -5,6 +5,7 @@
 #include <BulletCollision/CollisionShapes/btTriangleInfoMap.h>
 #include <btBulletDynamicsCommon.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cassert>
@@ -89,6 +90,61 @@ std::string fmt(double v, int prec = 3) {
   return s.str();
 }
 
+// Bullet takes a diagonal inertia in the rigid body's own frame, so that frame must be
+// the tensor's principal frame. `axes` holds the chassis frame's axes (x forward, y left,
+// z up) as columns in that frame: v_body = axes * v_chassis.
+struct PrincipalInertia {
+  btVector3 moments;  // [kg m^2] about the body's x, y, z
+  btMatrix3x3 axes;
+  bool rotated = false;  // false: the body frame is the chassis frame (axes unused)
+};
+
+// A tensor without products of inertia (the box, a symmetric URDF robot) keeps the
+// chassis frame itself, bit for bit as before principal frames were taken. Otherwise the
+// eigenvectors are ordered and signed so that principal axis k is the one nearest chassis
+// axis k: small products give a frame a small rotation away from the chassis's.
+PrincipalInertia principal_inertia(const std::array<double, 6>& i) {
+  PrincipalInertia out;
+  if (i[3] == 0.0 && i[4] == 0.0 && i[5] == 0.0) {
+    out.moments = bt(i[0], i[1], i[2]);
+    out.axes.setIdentity();
+    return out;
+  }
+  Eigen::Matrix3d t;
+  t << i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2];
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(t);
+  const Eigen::Matrix3d& v = es.eigenvectors();  // columns: principal axes in the chassis frame
+  std::array<int, 3> perm{0, 1, 2}, best = perm;
+  double best_score = -1.0;
+  do {  // the eigenvector for each chassis axis that keeps the frame nearest the chassis's
+    const double score = std::fabs(v(0, perm[0])) + std::fabs(v(1, perm[1])) + std::fabs(v(2, perm[2]));
+    if (score > best_score) {
+      best_score = score;
+      best = perm;
+    }
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  Eigen::Matrix3d r;  // columns: principal axes in the chassis frame, a rotation
+  Eigen::Vector3d moments;
+  for (int k = 0; k < 3; ++k) {
+    const int c = best[static_cast<std::size_t>(k)];
+    r.col(k) = v(k, c) < 0 ? Eigen::Vector3d(-v.col(c)) : Eigen::Vector3d(v.col(c));
+    moments[k] = es.eigenvalues()[c];
+  }
+  if (r.determinant() < 0) {  // a reflection: flip the axis least aligned with its own
+    int k = 0;
+    for (int q = 1; q < 3; ++q)
+      if (std::fabs(r(q, q)) < std::fabs(r(k, k))) k = q;
+    r.col(k) = -r.col(k);
+  }
+  out.moments = bt(moments[0], moments[1], moments[2]);
+  const Eigen::Matrix3d a = r.transpose();  // v_body = r^T v_chassis
+  out.axes.setValue(static_cast<btScalar>(a(0, 0)), static_cast<btScalar>(a(0, 1)), static_cast<btScalar>(a(0, 2)),
+                    static_cast<btScalar>(a(1, 0)), static_cast<btScalar>(a(1, 1)), static_cast<btScalar>(a(1, 2)),
+                    static_cast<btScalar>(a(2, 0)), static_cast<btScalar>(a(2, 1)), static_cast<btScalar>(a(2, 2)));
+  out.rotated = true;
+  return out;
+}
+
 }  // namespace
 
 std::string to_string(SimStatus s) {
@@ -165,6 +221,10 @@ struct Simulation::Impl {
   std::unique_ptr<btBoxShape> box_shape;
   std::unique_ptr<btCompoundShape> chassis_shape;
   std::unique_ptr<btRigidBody> chassis;
+  // The chassis frame (x forward, y left, z up) in the rigid body's principal frame;
+  // identity and unused unless the inertia has products (principal_inertia()).
+  btMatrix3x3 chassis_axes = btMatrix3x3::getIdentity();
+  bool principal_rotated = false;
   std::unique_ptr<FilteredVehicleRaycaster> raycaster;
   std::unique_ptr<SkidSteerVehicle> vehicle;
 
@@ -205,6 +265,12 @@ struct Simulation::Impl {
     if (!event) event = SimEvent{s, static_cast<double>(steps) * dt, detail};
   }
   SimState truth() const;
+  // The chassis frame in the (Bullet) world: the rigid body's own, rotated back from
+  // its principal frame. Everything the robot reports, and the tyres' directions, use it.
+  btTransform chassis_frame() const {
+    const btTransform& body = chassis->getCenterOfMassTransform();
+    return principal_rotated ? btTransform(body.getBasis() * chassis_axes, body.getOrigin()) : body;
+  }
   double cast_height(double x, double y) const;  // world frame
   double time() const { return static_cast<double>(steps) * dt; }
 };
@@ -346,18 +412,22 @@ void Simulation::Impl::build_robot(const Pose2& start) {
   // of mass sits at com_height (a parameter, the paper's h), so the box is offset.
   const double box_h = robot.body_height - robot.ground_clearance;
   const double box_centre = (robot.body_height + robot.ground_clearance) / 2 - robot.com_height;
+  // The rigid body's frame is the inertia's principal frame (RobotSpec::chassis_inertia():
+  // the URDF's tensor or a box's); what sits on the chassis, the body box and the wheels,
+  // is placed in it through chassis_axes, so that a rotated principal frame turns neither.
+  const PrincipalInertia principal = principal_inertia(robot.chassis_inertia());
+  chassis_axes = principal.axes;
+  principal_rotated = principal.rotated;
+  const auto in_body = [&](const btVector3& chassis_vec) {
+    return principal_rotated ? chassis_axes * chassis_vec : chassis_vec;
+  };
   box_shape = std::make_unique<btBoxShape>(bt(robot.body_length / 2, robot.body_width / 2, box_h / 2));
   chassis_shape = std::make_unique<btCompoundShape>();
   btTransform child;
   child.setIdentity();
-  child.setOrigin(bt(0, 0, box_centre));
+  child.setOrigin(in_body(bt(0, 0, box_centre)));
+  if (principal_rotated) child.setBasis(chassis_axes);
   chassis_shape->addChildShape(child, box_shape.get());
-  // Inertia of a solid box of the full robot height (wheels included) about the
-  // centre of mass: close enough for the Scout's yaw and tip dynamics.
-  const double L = robot.body_length, W = robot.body_width, H = robot.body_height;
-  const double dz = H / 2 - robot.com_height;
-  const btVector3 inertia = bt(mass * (W * W + H * H) / 12 + mass * dz * dz, mass * (L * L + H * H) / 12 + mass * dz * dz,
-                               mass * (L * L + W * W) / 12);
 
   // Spawn on the ground plane through the four wheel contacts, at the static
   // suspension compression, so the robot starts at rest.
@@ -383,8 +453,10 @@ void Simulation::Impl::build_robot(const Pose2& start) {
                     static_cast<btScalar>(fwd.y()), static_cast<btScalar>(left.y()), static_cast<btScalar>(nrm.y()),
                     static_cast<btScalar>(fwd.z()), static_cast<btScalar>(left.z()), static_cast<btScalar>(nrm.z()));
   btTransform pose(basis, bt(com.x() - off_x, com.y() - off_y, com.z() - off_z));
+  if (principal_rotated) pose.setBasis(basis * chassis_axes.transpose());  // the body's frame: chassis * axes^T
 
-  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), nullptr, chassis_shape.get(), inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), nullptr, chassis_shape.get(),
+                                                principal.moments);
   info.m_startWorldTransform = pose;
   info.m_friction = 1;
   chassis = std::make_unique<btRigidBody>(info);
@@ -409,14 +481,16 @@ void Simulation::Impl::build_robot(const Pose2& start) {
   tyre.peak_power = p.wheel_peak_power;
   tyre.gravity = kGravity;
   vehicle = std::make_unique<SkidSteerVehicle>(tuning, chassis.get(), raycaster.get(), tyre);
+  if (principal_rotated) vehicle->set_chassis_axes(chassis_axes);
   vehicle->setCoordinateSystem(1, 2, 0);  // right = y, up = z, forward = x
   // Hard points: the wheel bottom lies com_height below the centre of mass when
   // each spring carries a quarter of the weight (compression g / (4 k)).
   const double static_compression = kGravity / (4.0 * p.suspension_stiffness);
   const double hard_z = -robot.com_height + robot.wheel_radius + p.suspension_rest_length - static_compression;
   for (std::size_t k = 0; k < 4; ++k) {
-    btWheelInfo& w = vehicle->addWheel(bt(corners[k][0], corners[k][1], hard_z), btVector3(0, 0, -1),
-                                       btVector3(0, -1, 0), static_cast<btScalar>(p.suspension_rest_length),
+    // Bullet's "chassis space" is the rigid body's frame.
+    btWheelInfo& w = vehicle->addWheel(in_body(bt(corners[k][0], corners[k][1], hard_z)), in_body(btVector3(0, 0, -1)),
+                                       in_body(btVector3(0, -1, 0)), static_cast<btScalar>(p.suspension_rest_length),
                                        static_cast<btScalar>(robot.wheel_radius), tuning, k < 2);
     w.m_rollInfluence = 1.0;  // < 1 hides the roll moment and the robot would not tip below ~54 deg
   }
@@ -454,7 +528,7 @@ void Simulation::Impl::drive(double step) {
 SimState Simulation::Impl::truth() const {
   SimState st;
   st.t = time();
-  const btTransform& tr = chassis->getCenterOfMassTransform();
+  const btTransform tr = chassis_frame();
   const btMatrix3x3& R = tr.getBasis();
   const btVector3& o = tr.getOrigin();
   st.pose.x = static_cast<double>(o.x()) + off_x;
@@ -479,7 +553,7 @@ SimState Simulation::Impl::truth() const {
 }
 
 void Simulation::Impl::detect_events() {
-  const btTransform& tr = chassis->getCenterOfMassTransform();
+  const btTransform tr = chassis_frame();
   const btVector3& o = tr.getOrigin();
   if (!finite3(o) || !finite3(chassis->getLinearVelocity()) || !finite3(chassis->getAngularVelocity()) ||
       !std::isfinite(tr.getBasis()[2][2])) {
@@ -607,7 +681,7 @@ void Simulation::Impl::detect_events() {
       }
     }
     if (fn < 1e-6) continue;
-    const btVector3 hp = tr * w.m_chassisConnectionPointCS;
+    const btVector3 hp = chassis->getCenterOfMassTransform() * w.m_chassisConnectionPointCS;  // in the body's frame
     const btVector3 centre = hp - tr.getBasis().getColumn(2) * w.m_raycastInfo.m_suspensionLength;
     const double cx = static_cast<double>(centre.x()) + off_x, cy = static_cast<double>(centre.y()) + off_y;
     const double ux = fx / fn, uy = fy / fn;
@@ -729,6 +803,14 @@ Heightfield Simulation::local_map() {
 }
 
 const std::optional<SimEvent>& Simulation::event() const { return impl_->event; }
+Eigen::Matrix3d Simulation::chassis_inertia_world() const {
+  const btMatrix3x3& inv = impl_->chassis->getInvInertiaTensorWorld();
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = static_cast<double>(inv[r][c]);
+  return m.inverse();
+}
+
 const SimConfig& Simulation::config() const { return impl_->cfg; }
 const RobotSpec& Simulation::robot() const { return impl_->robot; }
 

@@ -109,7 +109,8 @@ void SkidSteerVehicle::update_springs() {
 void SkidSteerVehicle::updateFriction(btScalar step) {
   btRigidBody* body = getRigidBody();
   const btTransform& tr = body->getCenterOfMassTransform();
-  const btMatrix3x3& basis = tr.getBasis();
+  // The chassis frame's axes in the world (the body's own unless it is a rotated principal frame).
+  const btMatrix3x3 basis = rotated_ ? tr.getBasis() * chassis_axes_ : tr.getBasis();
   const btVector3 forward_body = basis.getColumn(0);
   const double dt = step;
   // Compute every tyre force from the same velocity state, then apply them, so

@@ -72,6 +72,13 @@ class SkidSteerVehicle : public btRaycastVehicle {
     }
     for (auto& d : deflection_) d.setValue(static_cast<btScalar>(zx), static_cast<btScalar>(zy), 0);
   }
+  // The chassis frame's axes (x forward, y left, z up) as columns in the rigid body's
+  // frame, where that is the inertia's principal frame and not the chassis frame itself
+  // (simulation.cpp, principal_inertia()): the tyres push along the chassis's forward.
+  void set_chassis_axes(const btMatrix3x3& axes) {
+    chassis_axes_ = axes;
+    rotated_ = true;
+  }
   double wheel_speed(int i) const { return speed_[static_cast<std::size_t>(i)]; }
   // The body the wheel's ray hit (a tree or the terrain), or null without contact.
   const btCollisionObject* ground_object(int i) const { return hit_[static_cast<std::size_t>(i)]; }
@@ -89,6 +96,8 @@ class SkidSteerVehicle : public btRaycastVehicle {
   void update_springs();
 
   btVehicleRaycaster* raycaster_;
+  btMatrix3x3 chassis_axes_ = btMatrix3x3::getIdentity();
+  bool rotated_ = false;
   std::array<const btCollisionObject*, 4> hit_{};
   TyreModel tyre_;
   std::array<double, 4> speed_{};          // [m/s]

@@ -29,6 +29,7 @@ TEST(CliRobotInfo, BuiltInScoutFromYaml) {
   EXPECT_TRUE(contains(r.out, "roll   39.79 deg = atan((track / 2) / com_height) = atan(0.2915 / 0.35)")) << r.out;
   EXPECT_TRUE(contains(r.out, "pitch  35.43 deg")) << r.out;
   EXPECT_FALSE(contains(r.out, "urdf")) << r.out;
+  EXPECT_TRUE(contains(r.out, "chassis inertia about the centre of mass, as the simulator uses it (from box:")) << r.out;
 
   const CliResult j = run_cli("robot info " + robots() + "/scout2.yaml --json");
   ASSERT_EQ(j.code, 0) << j.err;
@@ -44,6 +45,11 @@ TEST(CliRobotInfo, BuiltInScoutFromYaml) {
   EXPECT_EQ(o["units"].size(), o["from"].size());
   EXPECT_GE(o["from"].size(), 28u);
   for (const auto& [key, from] : o["from"].items()) EXPECT_EQ(from, "file") << key;
+  // A solid box's: 62 kg, 0.93 x 0.699 x 0.348 m, the centre of mass 0.176 m above its middle.
+  EXPECT_EQ(o["inertia"]["source"], "box");
+  EXPECT_NEAR(o["inertia"]["kg_m2"][0].get<double>(), 62 * (0.699 * 0.699 + 0.348 * 0.348) / 12 + 62 * 0.176 * 0.176,
+              1e-9);
+  EXPECT_EQ(o["inertia"]["kg_m2"][3], 0.0);
 }
 
 TEST(CliRobotInfo, HuskyFromUrdf) {
@@ -52,7 +58,8 @@ TEST(CliRobotInfo, HuskyFromUrdf) {
   EXPECT_TRUE(contains(r.out, "urdf: " + fs::path(robots() + "/husky.urdf").lexically_normal().string())) << r.out;
   EXPECT_TRUE(contains(r.out, "roll   55.90 deg")) << r.out;
   EXPECT_TRUE(contains(r.out, "pitch  53.72 deg")) << r.out;
-  EXPECT_TRUE(contains(r.out, "inertia about the centre of mass")) << r.out;
+  EXPECT_TRUE(contains(r.out, "inertia about the centre of mass, as the simulator uses it (from urdf:")) << r.out;
+  EXPECT_TRUE(contains(r.out, "ixx 2.19674, iyy 4.28648, izz 5.88106, ixy 0, ixz 0, iyz 0")) << r.out;
 
   const CliResult j = run_cli("robot info " + robots() + "/husky.yaml --json");
   ASSERT_EQ(j.code, 0) << j.err;
@@ -68,6 +75,53 @@ TEST(CliRobotInfo, HuskyFromUrdf) {
   EXPECT_EQ(o["urdf_model"]["base_link"], "base_link");
   EXPECT_EQ(o["urdf_model"]["wheel_joints"][3], "rear_right_wheel");
   EXPECT_EQ(o["urdf_model"]["inertia_kg_m2"].size(), 6u);
+  EXPECT_EQ(o["urdf_model"]["urdf_hash"].get<std::string>().size(), 16u);
+  EXPECT_EQ(o["inertia"]["source"], "urdf");
+  EXPECT_EQ(o["inertia"]["kg_m2"], o["urdf_model"]["inertia_kg_m2"]);  // no payload
+}
+
+// An episode of the Husky records its URDF (as the robot file names it, with the hash of
+// its bytes) and the URDF's inertia tensor beside the settings, and replays from that
+// record alone, byte for byte, with the URDF gone: the URDF, like the robot file, is
+// provenance, not read again.
+TEST(CliRobotInfo, HuskyEpisodeRecordsItsUrdfAndReplaysWithoutIt) {
+  TempDir d;
+  d.write("husky.yaml", read_file(robots() + "/husky.yaml"));
+  const std::string urdf = d.write("husky.urdf", read_file(robots() + "/husky.urdf"));
+  const std::string world = d.write("flat.yaml",
+                                    "name: flat\nrobot: husky.yaml\n"
+                                    "terrain: {generator: plane, size: [12, 8], resolution: 0.1}\n"
+                                    "tasks:\n  - {name: default, start: [2, 4, 0], goal: [6, 4]}\n");
+  const CliResult a = run_cli("episode " + world + " --planner cap --timeout 3 --out " + d.file("a"));
+  ASSERT_EQ(a.code, 0) << a.err;
+  const auto ja = nlohmann::json::parse(read_file(d.file("a/summary.json")));
+  const auto& robot = ja["config"]["robot"];
+  EXPECT_EQ(robot["file"], "husky.yaml");
+  EXPECT_EQ(robot["urdf"], "husky.urdf");
+  const auto info = nlohmann::json::parse(run_cli("robot info " + d.file("husky.yaml") + " --json").out);
+  EXPECT_EQ(robot["urdf_hash"], info["urdf_model"]["urdf_hash"]);
+  EXPECT_EQ(robot["inertia"], info["inertia"]["kg_m2"]);
+  EXPECT_GT(ja["metrics"]["path_length_m"].get<double>(), 0.5);
+
+  fs::remove(urdf);
+  const CliResult b = run_cli("episode --replay " + d.file("a/summary.json") + " --out " + d.file("b"));
+  ASSERT_EQ(b.code, 0) << b.err;
+  // The replay's summary is the episode's apart from wall-clock figures.
+  const auto comparable = [](nlohmann::json j) {
+    for (const char* key : {"timing", "git_revision", "world_file"}) j.erase(key);
+    return j;
+  };
+  EXPECT_EQ(comparable(ja), comparable(nlohmann::json::parse(read_file(d.file("b/summary.json")))));
+  EXPECT_EQ(read_file(d.file("a/timeseries.csv")), read_file(d.file("b/timeseries.csv")));
+
+  // A record whose tensor is no rigid body's is bad input, named.
+  auto bad = nlohmann::json::parse(read_file(d.file("a/summary.json")));
+  bad["config"]["robot"]["inertia"][2] = 100.0;
+  const std::string bad_file = d.write("bad.json", bad.dump());
+  const CliResult c = run_cli("episode --replay " + bad_file + " " + world + " --out " + d.file("c"));
+  EXPECT_EQ(c.code, 2);
+  EXPECT_EQ(count_lines(c.err), 1) << c.err;
+  EXPECT_TRUE(contains(c.err, bad_file + ": config.robot.inertia: is not a rigid body's inertia")) << c.err;
 }
 
 // Bad URDFs: one line naming the file and the field, exit 2 (more in tests/data/bad).

@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
+#include "../support/fnv1a_oracle.hpp"
 #include "../support/temp_dir.hpp"
 #include "capbench/worlds/data_dir.hpp"
 #include "capbench/worlds/error.hpp"
@@ -119,19 +122,23 @@ TEST(RobotUrdf, GeometryAndMassFromTheUrdfTheRestFromTheYaml) {
   // 0.125^2) + 2 * ((35/120)^2 + (37/120)^2) = 2.515333; Izz = 3 + 20 / 600^2 + 4 *
   // (0.01 + 0.25^2) + 2 * ((35/120)^2 + (37/120)^2) = 3.650333; Ixz = -20 * (1/600) *
   // 0.025 + 0.125 * 2 * (35/120 - 37/120) = -0.005; Ixy = Iyz = 0 by symmetry.
-  ASSERT_EQ(r.source.inertia.size(), 6u);
-  EXPECT_NEAR(r.source.inertia[0], 1.365, 1e-9);
-  EXPECT_NEAR(r.source.inertia[1], 2.5153333333, 1e-9);
-  EXPECT_NEAR(r.source.inertia[2], 3.6503333333, 1e-9);
-  EXPECT_NEAR(r.source.inertia[3], 0.0, 1e-12);
-  EXPECT_NEAR(r.source.inertia[4], -0.005, 1e-12);
-  EXPECT_NEAR(r.source.inertia[5], 0.0, 1e-12);
+  ASSERT_EQ(r.inertia.size(), 6u);
+  EXPECT_NEAR(r.inertia[0], 1.365, 1e-9);
+  EXPECT_NEAR(r.inertia[1], 2.5153333333, 1e-9);
+  EXPECT_NEAR(r.inertia[2], 3.6503333333, 1e-9);
+  EXPECT_NEAR(r.inertia[3], 0.0, 1e-12);
+  EXPECT_NEAR(r.inertia[4], -0.005, 1e-12);
+  EXPECT_NEAR(r.inertia[5], 0.0, 1e-12);
+  // The simulator's: the URDF's, scaled for a payload (none here).
+  EXPECT_STREQ(r.inertia_source(), "urdf");
+  EXPECT_NEAR(r.chassis_inertia()[4], -0.005, 1e-12);
   // Whatever the URDF does not give is the robot file's, else the default.
   EXPECT_DOUBLE_EQ(r.max_speed, 0.7);
   EXPECT_DOUBLE_EQ(r.sim.track_factor, 1.2);
   EXPECT_DOUBLE_EQ(r.max_yaw_rate, RobotSpec{}.max_yaw_rate);
   // Where each value came from.
   EXPECT_EQ(r.source.urdf, fs::path(d.file("rover.urdf")).lexically_normal().string());
+  EXPECT_EQ(r.source.urdf_given, "rover.urdf");
   EXPECT_EQ(r.source.base_link, "base_link");
   EXPECT_EQ(r.source.wheel_joints, (std::vector<std::string>{"wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr"}));
   for (const char* k : {"name", "track", "wheelbase", "wheel_radius", "wheel_width", "body_length", "body_width",
@@ -150,6 +157,68 @@ TEST(RobotUrdf, TheResolvedValuesReplayWithoutTheUrdf) {
   const RobotSpec back = read_robot(YamlReader(YAML::Load(j.dump()), "summary.json", "config.robot"));
   EXPECT_EQ(settings::to_json(settings::of(back)), j);
   EXPECT_DOUBLE_EQ(back.com_height, husky.com_height);
+}
+
+// FNV-1a 64 over a file's bytes as 16 hex digits (what file_content_hash gives), from
+// the tests' own oracle.
+std::string fnv1a_hex(const std::string& bytes) { return capbench::testing::fnv1a64_hex(bytes); }
+
+// The URDF's content hash is of its bytes, as the robot file's file_hash is: a comment
+// changes it, the folder does not.
+TEST(RobotUrdf, TheUrdfsContentHashIsOfItsBytes) {
+  TempDir d;
+  const std::string urdf = rover_urdf();
+  for (const char* dir : {"a", "b", "c"}) fs::create_directories(d.file(dir));
+  d.write("a/rover.urdf", urdf);
+  d.write("b/rover.urdf", urdf);
+  d.write("c/rover.urdf", urdf + "<!-- a comment -->\n");
+  const auto hash = [&](const char* dir) {
+    return load_robot(d.write(std::string(dir) + "/rover.yaml", "urdf: rover.urdf\n")).source.urdf_hash;
+  };
+  EXPECT_EQ(hash("a"), fnv1a_hex(urdf));
+  EXPECT_EQ(fnv1a_hex(""), "cbf29ce484222325");  // the FNV-1a 64 offset basis: the oracle is FNV-1a
+  EXPECT_EQ(hash("b"), hash("a"));
+  EXPECT_NE(hash("c"), hash("a"));
+  // A robot file without a URDF has none.
+  EXPECT_TRUE(load_robot(d.write("plain.yaml", "name: plain\n")).source.urdf_hash.empty());
+}
+
+// The inertia the simulator uses: a URDF's (scaled with a payload, as if spread like the
+// robot's own mass), else a solid box's; a URDF whose inertials sum to no rigid body's
+// tensor is refused, naming the URDF.
+TEST(RobotUrdf, ChassisInertiaFromTheUrdfElseABox) {
+  TempDir d;
+  d.write("rover.urdf", rover_urdf());
+  const RobotSpec r = load_robot(d.write("rover.yaml", "urdf: rover.urdf\npayload: 12\n"));
+  const auto i = r.chassis_inertia();
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_NEAR(i[k], r.inertia[k] * 36.0 / 24.0, 1e-12) << k;
+
+  const RobotSpec scout = load_robot(capbench::testing::source_dir() + "/worlds/robots/scout2.yaml");
+  EXPECT_TRUE(scout.inertia.empty());
+  EXPECT_STREQ(scout.inertia_source(), "box");
+  // 62 kg, 0.93 x 0.699 x 0.348 m, the centre of mass 0.35 m up: 0.176 m above the box's middle.
+  const double m = 62.0, dz = 0.348 / 2 - 0.35;
+  const auto b = scout.chassis_inertia();
+  EXPECT_NEAR(b[0], m * (0.699 * 0.699 + 0.348 * 0.348) / 12 + m * dz * dz, 1e-12);
+  EXPECT_NEAR(b[1], m * (0.93 * 0.93 + 0.348 * 0.348) / 12 + m * dz * dz, 1e-12);
+  EXPECT_NEAR(b[2], m * (0.93 * 0.93 + 0.699 * 0.699) / 12, 1e-12);
+  EXPECT_EQ(b[3], 0.0);
+
+  // izz 30 exceeds ixx + iyy: no rigid body.
+  std::string flat = rover_urdf();
+  const std::string base = "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"2\" iyz=\"0\" izz=\"3\"";
+  ASSERT_NE(flat.find(base), std::string::npos);
+  flat.replace(flat.find(base), base.size(), "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"2\" iyz=\"0\" izz=\"30\"");
+  d.write("flat.urdf", flat);
+  const InputError e = load_error(d.write("flat.yaml", "urdf: flat.urdf\n"));
+  EXPECT_EQ(e.file(), d.file("flat.urdf"));
+  EXPECT_EQ(e.field(), "inertia");
+  EXPECT_NE(e.rule().find("not a rigid body's inertia"), std::string::npos) << e.what();
+  EXPECT_THROW(check_inertia({1, 1, 1, 0, 0}, "f", "inertia"), InputError);
+  EXPECT_THROW(check_inertia({1, 1, 1, 0, 0, std::nan("")}, "f", "inertia"), InputError);
+  EXPECT_THROW(check_inertia({-1, 2, 2, 0, 0, 0}, "f", "inertia"), InputError);
+  EXPECT_NO_THROW(check_inertia({1, 1, 2, 0, 0, 0}, "f", "inertia"));  // a flat plate, at the limit
+  EXPECT_NO_THROW(check_inertia({}, "f", "inertia"));                  // none: the box
 }
 
 // The shipped second robot against its datasheet (husky.urdf's comments).

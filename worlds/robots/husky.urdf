@@ -2,8 +2,9 @@
 <!--
   Clearpath Husky A200: a minimal URDF written for capbench from published figures (none
   of Clearpath's description files is copied). capbench reads from it the wheel
-  rectangle, the wheel radius and width, the body box and the mass and centre of mass;
-  husky.yaml beside it gives the rest. Lengths [m], masses [kg], inertias [kg m^2].
+  rectangle, the wheel radius and width, the body box, the mass, the centre of mass and
+  the inertia tensor (every link's, the wheels included); husky.yaml beside it gives the
+  rest. Lengths [m], masses [kg], inertias [kg m^2].
 
   Facts and sources:
   - Clearpath, Husky A200 User Manual, "System Specifications" and "Robot Equations"

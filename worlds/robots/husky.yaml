@@ -16,7 +16,7 @@ max_accel: 3.0       # [m/s^2]
 max_yaw_accel: 6.0   # [rad/s^2]
 # Simulator tuning (sim/). The Husky has no springs: a stiff suspension stands for its
 # pneumatic tyres (1.6 mm static sag), so that the body leans little before it tips (it
-# tips 1.1 deg of roll and 1.4 deg of pitch below atan(half span / h) in
+# tips 1.1 deg of roll and 1.3 deg of pitch below atan(half span / h) in
 # tests/sim/test_sim_second_robot.cpp; 1000 gave 1.5 and 1.8). Friction is the ground's
 # (a world file's `ground:`).
 sim:

@@ -1,5 +1,6 @@
 #include "capbench/worlds/robot.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -16,6 +17,40 @@ namespace capbench {
 
 double RobotSpec::roll_tip_angle() const { return std::atan2(track / 2, com_height); }
 double RobotSpec::pitch_tip_angle() const { return std::atan2(wheelbase / 2, com_height); }
+
+std::array<double, 6> RobotSpec::chassis_inertia() const {
+  const double m = total_mass();
+  if (!inertia.empty()) {
+    const double scale = m / mass;  // exactly 1 without a payload
+    return {inertia[0] * scale, inertia[1] * scale, inertia[2] * scale,
+            inertia[3] * scale, inertia[4] * scale, inertia[5] * scale};
+  }
+  // A solid box of the full robot height (wheels included) about the centre of mass:
+  // close enough for the Scout's yaw and tip dynamics.
+  const double L = body_length, W = body_width, H = body_height;
+  const double dz = H / 2 - com_height;
+  return {m * (W * W + H * H) / 12 + m * dz * dz, m * (L * L + H * H) / 12 + m * dz * dz, m * (L * L + W * W) / 12,
+          0.0, 0.0, 0.0};
+}
+
+void check_inertia(const std::vector<double>& inertia, const std::string& file, const std::string& field) {
+  if (inertia.empty()) return;
+  if (inertia.size() != 6) throw InputError(file, field, "needs six numbers: ixx, iyy, izz, ixy, ixz, iyz [kg m^2]");
+  for (const double v : inertia)
+    if (!std::isfinite(v)) throw InputError(file, field, "must be finite");
+  Eigen::Matrix3d t;
+  t << inertia[0], inertia[3], inertia[4], inertia[3], inertia[1], inertia[5], inertia[4], inertia[5], inertia[2];
+  const Eigen::Vector3d p = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(t, Eigen::EigenvaluesOnly).eigenvalues();
+  // A flat plate meets the triangle inequality with equality; rounding may pass it by a hair.
+  const double slack = 1e-9 * p.cwiseAbs().sum();
+  std::ostringstream moments;
+  moments.precision(6);
+  moments << p[0] << ", " << p[1] << ", " << p[2];
+  if (!(p[0] > 0) || p[2] > p[0] + p[1] + slack)
+    throw InputError(file, field,
+                     "is not a rigid body's inertia (principal moments " + moments.str() +
+                         " kg m^2: each must be > 0 and at most the sum of the other two)");
+}
 
 // Every parameter within the range of ground robots that a Bullet raycast vehicle can
 // stand for: a 1e300 kg robot loads but never moves, a 1e36 m track makes the tip
@@ -125,7 +160,9 @@ RobotSpec read_urdf_based(const YamlReader& r, const UrdfSource& src, const std:
   const fs::path urdf = fs::path(src.file).is_absolute() ? fs::path(src.file)
                                                           : fs::absolute(path).parent_path() / src.file;
   s.source.urdf = urdf.lexically_normal().string();
+  s.source.urdf_given = src.file;
   const UrdfRobot u = read_urdf_robot(s.source.urdf, src, path, s.wheel_radius, s.wheel_width);
+  s.source.urdf_hash = u.content_hash;
   for (const auto& [key, value] : u.values)
     if (has_key(r.node(), key))
       r.fail(key, "is given by the URDF (" + s.source.urdf + ": " + num(value) + "): remove it here");
@@ -138,7 +175,8 @@ RobotSpec read_urdf_based(const YamlReader& r, const UrdfSource& src, const std:
   }
   s.source.base_link = u.base_link;
   s.source.wheel_joints = u.wheel_joints;
-  s.source.inertia = u.inertia;
+  check_inertia(u.inertia, s.source.urdf, "inertia");
+  s.inertia = u.inertia;
   s.source.com_offset = u.com_offset;
   // Every value the URDF gave within its field's range, then the rules across fields,
   // naming the file the offending value came from.

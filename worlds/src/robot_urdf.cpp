@@ -8,10 +8,13 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <mutex>
 #include <set>
 #include <sstream>
 
+#include "capbench/worlds/content_hash.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/safety.hpp"
 
@@ -53,8 +56,7 @@ class FirstError : public console_bridge::OutputHandler {
   std::string first;
 };
 
-urdf::ModelInterfaceSharedPtr parse(const std::string& path) {
-  const std::string xml = read_input_file(path, "", kMaxTextFileBytes);
+urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& path) {
   static std::mutex m;
   const std::lock_guard<std::mutex> lock(m);
   FirstError errors;
@@ -233,8 +235,10 @@ UrdfRobot read_urdf_robot(const std::string& path, const UrdfSource& src, const 
                           double wheel_radius, double wheel_width) {
   Model m;
   m.file = path;
-  m.urdf = parse(path);
+  const std::string xml = read_input_file(path, "", kMaxTextFileBytes);
+  m.urdf = parse(xml, path);
   UrdfRobot out;
+  out.content_hash = content_digest(xml);  // of the bytes parsed, not of a later read
   out.name = m.urdf->getName();
   out.base_link = pick_base(m, src, yaml);
   place_links(m, out.base_link);

@@ -25,11 +25,12 @@ struct UrdfSource {
 // What a URDF gives, in RobotSpec's keys and units.
 struct UrdfRobot {
   std::string name;                       // the URDF's robot name
+  std::string content_hash;               // of the file's bytes, as RobotSpec::Source::urdf_hash
   std::map<std::string, double> values;   // key -> value, only those the URDF gives
   std::string base_link;
   std::vector<std::string> wheel_joints;  // FL, FR, RL, RR
-  std::vector<double> inertia;            // as RobotSpec::Source (empty without inertials)
-  std::vector<double> com_offset;
+  std::vector<double> inertia;            // as RobotSpec::inertia (empty without inertials)
+  std::vector<double> com_offset;         // as RobotSpec::Source
 };
 
 // Reads `path`; wheel_radius and wheel_width are the robot file's, used where the wheel

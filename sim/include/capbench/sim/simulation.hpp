@@ -3,6 +3,7 @@
 // btRaycastVehicle driven skid-steer by (v, omega) commands, ground-truth and
 // noisy sensing, and the events that end an episode. Bullet stays behind this
 // header: planners see only SimState and Heightfield.
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -106,6 +107,11 @@ class Simulation {
   // The first event; it ends the run.
   const std::optional<SimEvent>& event() const;
   SimStatus status() const { return event() ? event()->status : SimStatus::kRunning; }
+
+  // The chassis' inertia tensor about its centre of mass in the world frame [kg m^2], as
+  // Bullet integrates it (the inverse of its inverse world tensor): the robot's
+  // chassis_inertia() turned by the chassis' attitude.
+  Eigen::Matrix3d chassis_inertia_world() const;
 
   const SimConfig& config() const;
   const RobotSpec& robot() const;

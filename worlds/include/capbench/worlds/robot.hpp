@@ -3,6 +3,7 @@
 // are the published facts; the simulator's tuning lives in `sim`. A robot file may
 // name a URDF (`urdf: FILE`): its geometry and mass then come from there and the rest
 // from the YAML (robot.cpp says which keys).
+#include <array>
 #include <string>
 #include <vector>
 
@@ -63,17 +64,28 @@ struct RobotSpec {
     double wheel_peak_power = 400.0;       // [W]
   } sim;
 
-  // Where the values came from, for `capbench robot info`. Not settings: a saved config
-  // records the values above, whatever their source, and replays from them alone.
+  // The inertia tensor about the centre of mass [kg m^2] of the robot's own `mass`, in
+  // the chassis frame (x forward, y left, z up): ixx, iyy, izz, ixy, ixz, iyz. Given by a
+  // URDF's inertials (every link, the wheels included: the simulator's wheels are
+  // massless rays, so the chassis carries their mass and inertia); empty without them,
+  // and the simulator then takes a solid box's (chassis_inertia()). Not a setting: a
+  // robot file cannot give it, and a saved config records it beside the settings only
+  // when there is one (experiments' to_json(RobotSpec)), so that a replay needs no URDF.
+  std::vector<double> inertia;
+
+  // Where the values came from, for `capbench robot info` and the record of an episode.
+  // Not settings: a saved config records the values above, whatever their source, and
+  // replays from them alone.
   struct Source {
-    std::string urdf;                     // the URDF the robot file names ("": none)
+    std::string urdf;                     // the URDF the robot file names, resolved ("": none)
+    std::string urdf_given;               // the same as the robot file writes it (relative to it)
+    std::string urdf_hash;                // 16 hex digits of FNV-1a over the URDF's bytes as read
     std::vector<std::string> from_urdf;   // keys (dotted) whose value the URDF gave
     std::vector<std::string> from_file;   // keys the robot file gave; any other is a default
     std::string base_link;                // the URDF's chassis link
     std::vector<std::string> wheel_joints;  // front left, front right, rear left, rear right
-    // What the URDF says that the simulator does not use (it takes a box's inertia and
-    // puts the centre of mass over the middle of the wheels); empty without inertials.
-    std::vector<double> inertia;     // [kg m^2] ixx, iyy, izz, ixy, ixz, iyz about the centre of mass
+    // What the URDF says that the simulator does not use (it puts the centre of mass
+    // over the middle of the wheels); empty without inertials.
     std::vector<double> com_offset;  // [m] x, y of the centre of mass from the middle of the wheels
   } source;
 
@@ -81,6 +93,13 @@ struct RobotSpec {
   void fields(settings::Visitor& v);
 
   double total_mass() const { return mass + payload; }
+  // The chassis' inertia about the centre of mass that the simulator uses [kg m^2], for
+  // the total mass, in `inertia`'s order and frame: `inertia` with a payload spread like
+  // the robot's own mass (scaled by total / own mass), else a solid box of the full robot
+  // height, body_length x body_width x body_height, about com_height (no products).
+  std::array<double, 6> chassis_inertia() const;
+  // Where chassis_inertia() comes from: "urdf" or "box".
+  const char* inertia_source() const { return inertia.empty() ? "box" : "urdf"; }
   // Static tip-over angles about the contact edges [rad].
   double roll_tip_angle() const;
   double pitch_tip_angle() const;
@@ -92,6 +111,11 @@ RobotSpec load_robot(const std::string& path);
 // The same checks on a mapping already parsed (e.g. the robot a summary.json records);
 // leaves `file` empty.
 RobotSpec read_robot(const YamlReader& r);
+
+// Throws InputError(file, field, rule) unless `inertia` is empty or a physical inertia
+// tensor: six finite numbers (ixx, iyy, izz, ixy, ixz, iyz) whose principal moments are
+// positive and each at most the sum of the other two.
+void check_inertia(const std::vector<double>& inertia, const std::string& file, const std::string& field);
 
 // ---- the built-in robots: <data dir>/robots/<name>.yaml (data_dir.hpp) ----
 
