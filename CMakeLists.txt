@@ -41,7 +41,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 # The planner plugin ABI (experiments/include/capbench/experiments/plugin.hpp): bumped with
 # every change a plugin compiled against older headers would not survive.
-set(CAPBENCH_PLANNER_PLUGIN_ABI 1)
+set(CAPBENCH_PLANNER_PLUGIN_ABI 2)
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/capbench/version.hpp @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/include/capbench/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/capbench)
 

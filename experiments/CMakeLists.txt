@@ -25,11 +25,19 @@ target_include_directories(capbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(capbench PRIVATE capbench::worlds ${cli_parts} capbench_ext::cli11 nlohmann_json::nlohmann_json)
 capbench_warnings(capbench)
 
-# Planner plugins (src/plugin.cpp) are shared objects that link no capbench library: they
-# bind to this binary, which therefore exports its symbols and carries every object of
-# worlds and planners, not only those it calls itself, so that whatever an installed
-# header of theirs declares is there to bind to.
-set_target_properties(capbench PROPERTIES ENABLE_EXPORTS ON)
-target_link_options(capbench PRIVATE
-  "LINKER:--whole-archive,$<TARGET_FILE:capbench_worlds>,$<TARGET_FILE:capbench_planners>,--no-whole-archive")
+# capbench_plugin_host(<target>): an executable or module that loads plugins
+# (src/plugin.cpp: this binary, the Python module, test_cli). Plugins are shared objects
+# that link no capbench library: they bind to their host, which therefore exports its
+# symbols and carries every object of worlds and planners, not only those it calls
+# itself, so that whatever an installed header of theirs declares is there to bind to.
+# (A module's symbols are exported as any shared object's; plugin.cpp makes them global.)
+function(capbench_plugin_host target)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    set_target_properties(${target} PROPERTIES ENABLE_EXPORTS ON)
+  endif()
+  target_link_options(${target} PRIVATE
+    "LINKER:--whole-archive,$<TARGET_FILE:capbench_worlds>,$<TARGET_FILE:capbench_planners>,--no-whole-archive")
+endfunction()
+capbench_plugin_host(capbench)
 install(TARGETS capbench EXPORT capbenchTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

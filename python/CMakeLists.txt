@@ -34,6 +34,8 @@ target_compile_definitions(_capbench PRIVATE CAPBENCH_SOURCE_DIR="${CAPBENCH_SOU
 target_compile_features(_capbench PRIVATE cxx_std_20)
 set_target_properties(_capbench PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 capbench_warnings(_capbench)
+# capbench.load_plugin: plugins bind to the module as to the capbench binary.
+capbench_plugin_host(_capbench)
 configure_file(capbench/__init__.py ${package_dir}/__init__.py COPYONLY)
 
 # Installed beside the interpreter's other packages under the prefix (Debian's
@@ -54,6 +56,8 @@ if(CAPBENCH_BUILD_TESTS)
   if(NOT has_pytest EQUAL 0)
     message(STATUS "capbench Python tests: skipped (${Python3_EXECUTABLE} lacks pytest or numpy: python3-pytest python3-numpy)")
   else()
+    # The plugins tests/cli builds (tests/cli/plugins/test_plugins.cpp), for test_plugin.py.
+    get_property(test_plugin_dir GLOBAL PROPERTY capbench_test_plugin_dir)
     file(GLOB python_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
     foreach(file ${python_tests})
       get_filename_component(name ${file} NAME_WE)
@@ -62,7 +66,7 @@ if(CAPBENCH_BUILD_TESTS)
                COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file}
                WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
       set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 300
-        ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};CAPBENCH_CLI=$<TARGET_FILE:capbench>;PYTHONDONTWRITEBYTECODE=1")
+        ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};CAPBENCH_CLI=$<TARGET_FILE:capbench>;PYTHONDONTWRITEBYTECODE=1;CAPBENCH_TEST_PLUGIN_DIR=${test_plugin_dir}")
     endforeach()
   endif()
 endif()

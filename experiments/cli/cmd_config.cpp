@@ -115,18 +115,22 @@ void print_json(const std::vector<Group>& gs) {
 
 struct ListArgs {
   std::string group, format = "text";
-  std::vector<std::string> plugins;  // planner plugins whose settings are listed too
+  std::vector<std::string> plugins;         // planner plugins whose settings are listed too
+  std::vector<std::string> global_plugins;  // global-path plugins whose settings are listed too
 };
+
+// The listing group of a plugin's settings.
+Group plugin_group(const PluginInfo& p) {
+  const std::string where = p.kind == PluginKind::kPlanner ? "a planner plugin's `set` in an experiment"
+                                                           : "a global-path plugin's `set` in an experiment";
+  return {p.name, "keys of " + where + " and of `--set " + p.name + ".KEY=VALUE` (" + p.file + ")", plugin_rows(p)};
+}
 
 void list_command(const ListArgs& a) {
   std::vector<Group> gs = groups();
-  for (const auto& file : a.plugins) {
-    const PlannerPluginInfo& p = load_planner_plugin(file, "--planner-plugin");
-    gs.push_back({p.name,
-                  "keys of a planner plugin's `set` in an experiment and of `--set " + p.name + ".KEY=VALUE` (" +
-                      p.file + ")",
-                  planner_plugin_rows(p.name)});
-  }
+  for (const auto& file : a.plugins) gs.push_back(plugin_group(load_plugin(file, PluginKind::kPlanner, "--planner-plugin")));
+  for (const auto& file : a.global_plugins)
+    gs.push_back(plugin_group(load_plugin(file, PluginKind::kGlobalPath, "--global-plugin")));
   if (!a.group.empty()) {
     std::vector<Group> one;
     std::string known;
@@ -155,6 +159,8 @@ void add_config_command(CLI::App& app) {
                    "episode, sim, mpc, ground, variation, robot, cap, teb, putn, uneven, hybrid_astar or pf_rrt (default: all)");
   list->add_option("--format", a->format, "text, md or json")->capture_default_str();
   list->add_option("--planner-plugin", a->plugins, "A planner plugin's shared object: its settings too (repeatable)");
+  list->add_option("--global-plugin", a->global_plugins,
+                   "A global-path plugin's shared object: its settings too (repeatable)");
   list->callback([a] { list_command(*a); });
 }
 

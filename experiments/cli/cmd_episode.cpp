@@ -29,6 +29,7 @@ struct EpisodeArgs {
   std::string planner = "cap";
   std::string planner_plugin;  // a shared object (plugin.hpp): its planner instead of --planner
   std::string global = "none";
+  std::string global_plugin;  // a shared object (plugin.hpp): its global path source instead of --global
   std::string task;
   std::string start, goal;
   std::uint64_t seed = 1;
@@ -96,15 +97,22 @@ EpisodeJob job_of(const EpisodeArgs& a, const World& world, const RobotSpec& rob
   job.config.validate("<cli>");
   std::string planner = a.planner;
   if (!a.planner_plugin.empty()) {
-    const PlannerPluginInfo& plugin = load_planner_plugin(a.planner_plugin, "--planner-plugin");
+    const PluginInfo& plugin = load_plugin(a.planner_plugin, PluginKind::kPlanner, "--planner-plugin");
     planner = plugin.name;
     job.planner_plugin_file = plugin.file;
   }
+  std::string global = a.global;
+  if (!a.global_plugin.empty()) {
+    const PluginInfo& plugin = load_plugin(a.global_plugin, PluginKind::kGlobalPath, "--global-plugin");
+    global = plugin.name;
+    job.global_plugin_file = plugin.file;
+    job.global_set = take_global_plugin_settings(global, job.planner_set);
+  }
   job.local_planner = planner;
   (void)local_planner_config(planner, robot, job.planner_set);  // validates the planner and its settings
-  job.global_source = a.global;
+  job.global_source = global;
   job.global_seed = a.seed;
-  (void)global_source_config(a.global, robot, {});  // validates the source's name
+  (void)resolved_global_config(global, robot, job.global_set);  // validates the source and its settings
 
   EpisodeProvenance& p = job.provenance;
   p.world_name = world.name;
@@ -114,7 +122,7 @@ EpisodeJob job_of(const EpisodeArgs& a, const World& world, const RobotSpec& rob
   p.robot_file = portable_path(world.robot_file, std::filesystem::absolute(world.file).parent_path());  // as the world names it
   p.robot_file_hash = file_content_hash(world.robot_file);
   p.planner = planner;
-  p.global = a.global;
+  p.global = global;
   p.seed = a.seed;
   return job;
 }
@@ -135,12 +143,15 @@ void run_episode_command(const EpisodeArgs& a, const CLI::App& cmd) {
   if (a.replay.empty() && a.world.empty()) throw InputError("<cli>", "WORLD", "is required (or --replay SUMMARY)");
   if (!a.replay.empty()) {
     // A replay runs what the record says: nothing else may change it.
-    for (const char* o : {"--planner", "--planner-plugin", "--global", "--task", "--start", "--goal", "--seed", "--timeout", "--set"})
+    for (const char* o : {"--planner", "--planner-plugin", "--global", "--global-plugin", "--task", "--start", "--goal",
+                          "--seed", "--timeout", "--set"})
       if (cmd.get_option(o)->count() > 0)
         throw InputError("<cli>", o, "cannot be given with --replay (the record holds every setting)");
   }
   if (cmd.get_option("--planner")->count() > 0 && cmd.get_option("--planner-plugin")->count() > 0)
     throw InputError("<cli>", "--planner-plugin", "give either --planner or --planner-plugin, not both");
+  if (cmd.get_option("--global")->count() > 0 && cmd.get_option("--global-plugin")->count() > 0)
+    throw InputError("<cli>", "--global-plugin", "give either --global or --global-plugin, not both");
   const SnapshotConfig snapshots = snapshots_of(a);
 
   std::optional<EpisodeRecord> record;
@@ -187,16 +198,21 @@ void add_episode_commands(CLI::App& app) {
   cmd->add_option("WORLD", a->world, "World YAML file (with --replay: the world file, if not the recorded one)");
   cmd->add_option("--planner", a->planner, "Local planner: cap, teb, putn or uneven")->capture_default_str();
   cmd->add_option("--planner-plugin", a->planner_plugin,
-                  "A planner plugin's shared object (capbench/experiments/plugin.hpp); its settings: --set NAME.KEY=VALUE");
+                  "A planner plugin's shared object (capbench/experiments/plugin.hpp), instead of --planner; its "
+                  "settings: --set NAME.KEY=VALUE");
   cmd->add_option("--global", a->global, "Global path source: none | hybrid_astar | pf_rrt")
       ->capture_default_str();
+  cmd->add_option("--global-plugin", a->global_plugin,
+                  "A global-path plugin's shared object (capbench/experiments/plugin.hpp), instead of --global; its "
+                  "settings: --set NAME.KEY=VALUE");
   cmd->add_option("--task", a->task, "Task of the world (default: its first)");
   cmd->add_option("--start", a->start, "Start pose x,y[,yaw] [m, m, rad] instead of a task");
   cmd->add_option("--goal", a->goal, "Goal x,y[,yaw] [m, m, rad] instead of a task");
   cmd->add_option("--seed", a->seed, "Seed of the sensor noise")->check(seed_validator())->capture_default_str();
   cmd->add_option("--timeout", a->timeout, "Episode timeout [s] of simulated time (default 120)");
   cmd->add_option("--set", a->settings,
-                  "KEY=VALUE overrides: episode.*, sim.*, mpc.*, or <planner>.* (e.g. cap.w_capsize=0)")
+                  "KEY=VALUE overrides: episode.*, sim.*, mpc.*, ground.*, <planner>.* (e.g. cap.w_capsize=0), or a "
+                  "global-path plugin's <name>.*")
       ->take_all();
   cmd->add_option("--replay", a->replay,
                   "Run again the episode a summary.json records, from the record alone (same summary and series)");

@@ -1,6 +1,7 @@
 #include "capbench/experiments/episode_job.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -14,14 +15,36 @@ namespace capbench {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// What makes a path a source calls ok unusable ("" when nothing does): a source of the
+// user's own (a plugin) may return any vector.
+std::string path_defect(const GlobalPath& path) {
+  if (path.poses.empty()) return "the source returned status ok with no poses";
+  for (std::size_t k = 0; k < path.poses.size(); ++k) {
+    const Pose2& q = path.poses[k];
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.yaw))
+      return "the source returned status ok with a non-finite pose (index " + std::to_string(k) + ")";
+  }
+  return "";
+}
+
+}  // namespace
+
 GlobalPlanOutcome plan_global_path(const std::string& source, const RobotSpec& robot, std::uint64_t seed,
                                    const ParamOverrides& set, const TerrainMap& prior, const Pose2& start,
                                    double goal_x, double goal_y) {
   GlobalPlanOutcome g;
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    auto planner = make_global_path_source(source, robot, seed, set);
+    auto planner = make_global_source(source, robot, seed, set);
     g.result = planner->plan(prior, start, goal_x, goal_y);
+    if (g.result.status == PlanStatus::kOk) {
+      if (std::string defect = path_defect(g.result.path); !defect.empty()) {
+        g.result.status = PlanStatus::kNumericalFailure;
+        g.result.message = defect + (g.result.message.empty() ? "" : " (its message: " + g.result.message + ")");
+      }
+    }
     if (g.result.status == PlanStatus::kOk) {
       g.path = std::make_shared<const GlobalPath>(g.result.path);
       g.attitude = path_attitude(prior, *g.path, robot);
@@ -52,14 +75,14 @@ EpisodeOutcome run_episode_job(const EpisodeJob& job) {
     detail = job.forced->second;
   } else {
     try {
-      global_json["config"] = global_source_config(job.global_source, robot, job.global_set);
+      global_json["config"] = resolved_global_config(job.global_source, robot, job.global_set);
       planner = job.make_planner ? job.make_planner() : make_local_planner(job.local_planner, robot, job.planner_set);
       p.planner_config = planner.config;
     } catch (const std::exception& ex) {
       o.own_status = kEpisodeError;
       detail = std::string("planner construction: ") + ex.what();
       // A plugin's settings were checked before (local_planner_config): recorded still.
-      if (find_planner_plugin(job.local_planner)) {
+      if (find_plugin(PluginKind::kPlanner, job.local_planner)) {
         try {
           p.planner_config = local_planner_config(job.local_planner, robot, job.planner_set);
         } catch (const std::exception&) {
@@ -129,9 +152,12 @@ EpisodeOutcome run_episode_job(const EpisodeJob& job) {
   }
   o.summary["local_planner"] = job.local_planner;
   // Only for a plugin, so that built-in planners' records stay as they were.
-  if (const PlannerPluginInfo* plugin = find_planner_plugin(job.local_planner))
+  if (const PluginInfo* plugin = find_plugin(PluginKind::kPlanner, job.local_planner))
     o.summary["local_planner_plugin"] =
-        planner_plugin_record(*plugin, job.planner_plugin_file.empty() ? plugin->file : job.planner_plugin_file);
+        plugin_record(*plugin, job.planner_plugin_file.empty() ? plugin->file : job.planner_plugin_file);
+  if (const PluginInfo* plugin = find_plugin(PluginKind::kGlobalPath, job.global_source))
+    o.summary["global_path_plugin"] =
+        plugin_record(*plugin, job.global_plugin_file.empty() ? plugin->file : job.global_plugin_file);
   o.summary["global_plan"] = global_json;
   o.summary["timing"]["global_plan_ms"] = global_ms;
   return o;
@@ -200,6 +226,34 @@ std::string resolve_world_file(const std::string& recorded, const std::string& s
   return resolve_recorded_file(recorded, summary_path, "world_file", " (give the world with --world FILE)");
 }
 
+// The plugin file the record `s` names under `key` (local_planner_plugin,
+// global_path_plugin), as recorded; the plugin found as the world file is, loaded, and
+// checked: its content hash must be the recorded one, its name the record's `name`
+// (field `name_field`). "" when the record has no such key (a built-in one).
+std::string recorded_plugin(const nlohmann::json& s, const std::string& key, PluginKind kind, const std::string& name,
+                            const char* name_field, const std::string& f) {
+  if (!s.contains(key)) return "";
+  const nlohmann::json& pj = s[key];
+  const std::string at = key + ".";
+  const std::string recorded = text_member(pj, "file", f, at);
+  const std::string hash = text_member(pj, "hash", f, at);
+  const std::string file = resolve_recorded_file(recorded, f, (at + "file").c_str(), "");
+  const PluginInfo& info = [&]() -> const PluginInfo& {
+    try {
+      return load_plugin(file, kind, "");
+    } catch (const InputError& e) {
+      throw InputError(f, at + "file", e.what());
+    }
+  }();
+  if (info.hash != hash)
+    throw InputError(f, at + "hash",
+                     "'" + info.file + "' is not the plugin the episode ran with (content hash " + info.hash +
+                         ", recorded " + hash + ")");
+  if (info.name != name)
+    throw InputError(f, name_field, "'" + name + "' is not the name of the plugin " + info.file);
+  return recorded;
+}
+
 }  // namespace
 
 EpisodeRecord read_episode_record(const std::string& summary_path, const std::string& world_file) {
@@ -217,25 +271,8 @@ EpisodeRecord read_episode_record(const std::string& summary_path, const std::st
   r.planner = text_member(s, "planner", f);
   r.local_planner = text_member(s, "local_planner", f);
   r.global = text_member(s, "global", f);
-  if (s.contains("local_planner_plugin")) {
-    const nlohmann::json& pj = s["local_planner_plugin"];
-    r.planner_plugin_file = text_member(pj, "file", f, "local_planner_plugin.");
-    const std::string hash = text_member(pj, "hash", f, "local_planner_plugin.");
-    const std::string file = resolve_recorded_file(r.planner_plugin_file, f, "local_planner_plugin.file", "");
-    const PlannerPluginInfo& info = [&]() -> const PlannerPluginInfo& {
-      try {
-        return load_planner_plugin(file, "");
-      } catch (const InputError& e) {
-        throw InputError(f, "local_planner_plugin.file", e.what());
-      }
-    }();
-    if (info.hash != hash)
-      throw InputError(f, "local_planner_plugin.hash",
-                       "'" + info.file + "' is not the plugin the episode ran with (content hash " + info.hash +
-                           ", recorded " + hash + ")");
-    if (info.name != r.local_planner)
-      throw InputError(f, "local_planner", "'" + r.local_planner + "' is not the name of the plugin " + info.file);
-  }
+  r.planner_plugin_file = recorded_plugin(s, "local_planner_plugin", PluginKind::kPlanner, r.local_planner,
+                                          "local_planner", f);
 
   r.task.name = text_member(s, "task", f);
   const auto start = numbers_member(s, "start", f, 3, 3);
@@ -260,7 +297,27 @@ EpisodeRecord read_episode_record(const std::string& summary_path, const std::st
     r.robot_file_hash = robot["file_hash"].get<std::string>();
   robot.erase("file");
   robot.erase("file_hash");
+  // Beside the settings: the URDF's provenance and inertia tensor, recorded only for a
+  // robot that has them (episode_summary, to_json(RobotSpec)).
+  std::string urdf, urdf_hash;
+  if (robot.contains("urdf")) urdf = text_member(robot, "urdf", f, "config.robot.");
+  if (robot.contains("urdf_hash")) urdf_hash = text_member(robot, "urdf_hash", f, "config.robot.");
+  std::vector<double> inertia;
+  if (robot.contains("inertia")) {
+    const nlohmann::json& v = robot["inertia"];
+    const char* six = "needs six numbers: ixx, iyy, izz, ixy, ixz, iyz [kg m^2]";
+    if (!v.is_array() || v.size() != 6) throw InputError(f, "config.robot.inertia", six);
+    for (const auto& x : v) {
+      if (!x.is_number()) throw InputError(f, "config.robot.inertia", six);
+      inertia.push_back(x.get<double>());
+    }
+    check_inertia(inertia, f, "config.robot.inertia");
+  }
+  for (const char* key : {"urdf", "urdf_hash", "inertia"}) robot.erase(key);
   r.robot = read_robot(as_yaml(robot, f, "config.robot"));
+  r.robot.inertia = inertia;
+  r.robot.source.urdf_given = urdf;
+  r.robot.source.urdf_hash = urdf_hash;
   const nlohmann::json& planner = member(c, "planner", f, "config.");
   if (!planner.is_object()) throw InputError(f, "config.planner", "is not an object");
   recorded_settings(planner, r.local_planner + ".", r.planner_set);
@@ -268,15 +325,18 @@ EpisodeRecord read_episode_record(const std::string& summary_path, const std::st
   const nlohmann::json& g = member(s, "global_plan", f, "");
   r.global_source = text_member(g, "source", f, "global_plan.");
   r.global_seed = count_member(g, "seed", f, "global_plan.");
+  r.global_plugin_file =
+      recorded_plugin(s, "global_path_plugin", PluginKind::kGlobalPath, r.global_source, "global_plan.source", f);
   if (g.contains("config")) {
     if (!g["config"].is_object()) throw InputError(f, "global_plan.config", "is not an object");
-    recorded_settings(g["config"], "", r.global_set);
+    // A plugin's keys carry its name, as it took them.
+    recorded_settings(g["config"], r.global_plugin_file.empty() ? "" : r.global_source + ".", r.global_set);
   }
   // The recorded configs as the factories read them: a key no declaration knows is bad
   // input here, not an episode status.
   try {
     (void)local_planner_config(r.local_planner, r.robot, r.planner_set);
-    (void)global_source_config(r.global_source, r.robot, r.global_set);
+    (void)resolved_global_config(r.global_source, r.robot, r.global_set);
   } catch (const InputError& e) {
     throw InputError(f, e.field(), e.rule());
   }
@@ -297,6 +357,7 @@ EpisodeJob replay_job(const EpisodeRecord& record, const World& world) {
   job.planner_set = record.planner_set;
   job.planner_plugin_file = record.planner_plugin_file;
   job.global_source = record.global_source;
+  job.global_plugin_file = record.global_plugin_file;
   job.global_set = record.global_set;
   job.global_seed = record.global_seed;
   EpisodeProvenance& p = job.provenance;

@@ -17,15 +17,6 @@ namespace capbench {
 
 namespace fs = std::filesystem;
 
-std::uint64_t fnv1a64(const std::string& text) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
 namespace {
 
 // A mapping of scalar KEY: VALUE pairs, in file order.
@@ -53,6 +44,18 @@ void as_file_error(const YamlReader& r, const std::string& key, F&& f) {
   } catch (const InputError& e) {
     const std::string what = e.field().empty() ? e.rule() : e.field() + ": " + e.rule();
     r.fail(key, what);
+  }
+}
+
+// The plugin of an entry's `plugin: FILE` (relative to the experiment file's folder
+// `base`); `file`: its absolute path.
+PluginInfo load_plugin_entry(const YamlReader& entry, const fs::path& base, PluginKind kind, std::string& file) {
+  const fs::path f = entry.get_string("plugin");
+  file = (f.is_absolute() ? f : base / f).lexically_normal().string();
+  try {
+    return load_plugin(file, kind, "");
+  } catch (const InputError& err) {
+    entry.fail("plugin", err.what());
   }
 }
 
@@ -142,16 +145,28 @@ Experiment load_experiment(const std::string& path) {
   std::set<std::string> global_names;
   for (const YamlReader& g : globals) {
     ExperimentGlobal eg;
-    eg.source = g.get_string("source");
+    if (g.has("plugin")) {
+      // A source of the user's own, a shared object named relative to this file.
+      if (g.has("source")) g.fail("plugin", "give either source or plugin, not both");
+      const PluginInfo info = load_plugin_entry(g, base, PluginKind::kGlobalPath, eg.plugin);
+      eg.source = info.name;
+      eg.plugin_hash = info.hash;
+    } else {
+      eg.source = g.get_string("source");
+    }
     eg.name = g.get_path_name("name", eg.source);
     eg.set = read_key_values(g, "set");
-    const auto known = global_source_names();
+    const auto known = known_global_sources();
     bool ok = false;
     for (const auto& k : known) ok = ok || k == eg.source;
     if (!ok) g.fail("source", "unknown global path source '" + excerpt(eg.source) + "' (known: " + join(known) + ")");
     if (!global_names.insert(eg.name).second) g.fail("name", "duplicate global source name '" + eg.name + "'");
     for (const auto& ew : e.worlds)
-      as_file_error(g, "set", [&] { (void)make_global_path_source(eg.source, ew.robot, 0, eg.set); });
+      as_file_error(g, "set", [&] {
+        // A plugin's source is not made here: one that cannot be made is its episodes' status.
+        if (eg.plugin.empty()) (void)make_global_path_source(eg.source, ew.robot, 0, eg.set);
+        else (void)resolved_global_config(eg.source, ew.robot, eg.set);
+      });
     g.finish();
     e.globals.push_back(std::move(eg));
   }
@@ -164,15 +179,9 @@ Experiment load_experiment(const std::string& path) {
     if (p.has("plugin")) {
       // A planner of the user's own, a shared object named relative to this file.
       if (p.has("planner")) p.fail("plugin", "give either planner or plugin, not both");
-      const fs::path f = p.get_string("plugin");
-      ep.plugin = (f.is_absolute() ? f : base / f).lexically_normal().string();
-      try {
-        const PlannerPluginInfo& info = load_planner_plugin(ep.plugin, "");
-        ep.planner = info.name;
-        ep.plugin_hash = info.hash;
-      } catch (const InputError& err) {
-        p.fail("plugin", err.what());
-      }
+      const PluginInfo info = load_plugin_entry(p, base, PluginKind::kPlanner, ep.plugin);
+      ep.planner = info.name;
+      ep.plugin_hash = info.hash;
     } else {
       ep.planner = p.get_string("planner");
     }
@@ -251,12 +260,6 @@ std::uint64_t terrain_content_hash(const Heightfield& h) {
 
 namespace {
 
-std::string hex16(std::uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 nlohmann::ordered_json key_values_json(const KeyValues& kv) {
   nlohmann::ordered_json set = nlohmann::ordered_json::object();
   for (const auto& [k, v] : kv) set[k] = v;
@@ -327,8 +330,13 @@ nlohmann::ordered_json Experiment::resolved() const {
   for (const auto& g : globals) {
     // As a planner's, a source's resolved config depends on the robot: one per world.
     nlohmann::ordered_json configs = nlohmann::ordered_json::object();
-    for (const auto& w : worlds) configs[w.world.name] = global_source_config(g.source, w.robot, g.set);
-    gs.push_back({{"name", g.name}, {"source", g.source}, {"set", key_values_json(g.set)}, {"config", configs}});
+    for (const auto& w : worlds) configs[w.world.name] = resolved_global_config(g.source, w.robot, g.set);
+    nlohmann::ordered_json entry = {{"name", g.name}, {"source", g.source}};
+    // A plugin by its content, only for plugin entries (as a planner's).
+    if (!g.plugin.empty()) entry["plugin_hash"] = g.plugin_hash;
+    entry["set"] = key_values_json(g.set);
+    entry["config"] = configs;
+    gs.push_back(entry);
   }
   j["global_sources"] = gs;
   nlohmann::ordered_json ps = nlohmann::ordered_json::array();

@@ -396,6 +396,7 @@ class Runner : public std::enable_shared_from_this<Runner> {
     job.planner_set = pl.set;
     if (!pl.plugin.empty()) job.planner_plugin_file = portable_path(pl.plugin, exp_dir);
     job.global_source = g.source;
+    if (!g.plugin.empty()) job.global_plugin_file = portable_path(g.plugin, exp_dir);
     job.global_set = g.set;
     job.global_seed = s.global_seed;
     job.global_plan = [&] { return global_plan(s, ew.robot); };

@@ -1,7 +1,8 @@
 """capbench from Python: worlds, plans, episodes and a Gymnasium-shaped environment.
 
 The C++ extension ``_capbench`` wraps the library the ``capbench`` CLI runs
-(``World``, ``plan``, ``run_episode``); this file adds ``Env``, the simulated
+(``World``, ``plan``, ``run_episode``, ``load_plugin`` for planners and global path
+sources of one's own); this file adds ``Env``, the simulated
 Scout driven one control period at a time by an action (v, omega).
 """
 
@@ -11,19 +12,22 @@ import os
 import numpy as np
 
 from ._capbench import (  # noqa: F401  (the package's API)
+    PLUGIN_ABI,
     SOURCE_DIR,
+    __version__,
     EnvCore,
     InputError,
     World,
     global_sources,
+    load_plugin,
     load_world,
     local_planners,
     plan,
     run_episode,
 )
 
-__all__ = ["SOURCE_DIR", "Env", "InputError", "World", "global_sources", "load_world", "local_planners",
-           "plan", "run_episode", "world_path"]
+__all__ = ["PLUGIN_ABI", "SOURCE_DIR", "Env", "InputError", "World", "global_sources", "load_plugin", "load_world",
+           "local_planners", "plan", "run_episode", "world_path"]
 
 #: Statuses that end an episode as a failure (the simulator's events, as run_episode's).
 FAILURES = ("tipped_over", "collision", "terrain_collision", "high_centred", "stuck", "out_of_map",

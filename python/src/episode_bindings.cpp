@@ -77,11 +77,13 @@ EpisodeJob job_of(const World& world, const RobotSpec& robot, EpisodeTask task, 
   if (r.timeout) job.config.timeout_s = *r.timeout;
   job.config.sim.seed = r.seed;
   job.config.validate("<python>");
+  job.global_set = take_global_plugin_settings(r.global, job.planner_set);
   job.local_planner = r.planner;
-  (void)make_local_planner(r.planner, robot, job.planner_set);
+  // Checked without making a plugin's planner: one that cannot be made is the status.
+  (void)local_planner_config(r.planner, robot, job.planner_set);
   job.global_source = r.global;
   job.global_seed = r.seed;
-  (void)global_source_config(r.global, robot, {});
+  (void)resolved_global_config(r.global, robot, job.global_set);
 
   EpisodeProvenance& p = job.provenance;
   p.world_name = world.name;
@@ -153,7 +155,8 @@ void bind_episode(py::module_& m) {
         py::arg("timeout") = py::none(), py::arg("settings") = py::none(), py::arg("out") = py::none(),
         R"(Runs one closed-loop episode as `capbench episode` does. task: a task name or index of the world
 (None: its first), or start (x, y[, yaw]) and goal (x, y[, yaw]) instead. settings: {KEY: VALUE} as
-`--set` (episode.*, sim.*, mpc.*, ground.*, <planner>.*). out: also write the CLI's output folder.
+`--set` (episode.*, sim.*, mpc.*, ground.*, <planner>.*, <global plugin>.*). planner and global_source:
+a built-in name or that of a plugin load_plugin loaded. out: also write the CLI's output folder.
 Returns {'status', 'success', 'summary' (summary.json as a dict), 'series' (numpy arrays of every
 physics step: t, x, y, z, roll, pitch, yaw, v, omega, cmd_v, cmd_omega, stability_margin, H; None
 when nothing drove)}. The GIL is released while the episode runs.)");

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "bindings.hpp"
+#include "capbench/version.hpp"
 #include "capbench/worlds/error.hpp"
 
 namespace capbench::python {
@@ -89,6 +90,9 @@ PYBIND11_MODULE(_capbench, m) {
   // Bad input (the file, field and rule of the CLI's exit-2 line) is a ValueError.
   py::register_exception<capbench::InputError>(m, "InputError", PyExc_ValueError);
   m.attr("SOURCE_DIR") = CAPBENCH_SOURCE_DIR;
+  // capbench --version's: the version, and the ABI a plugin for load_plugin must be built for.
+  m.attr("__version__") = CAPBENCH_VERSION_STRING;
+  m.attr("PLUGIN_ABI") = CAPBENCH_PLANNER_PLUGIN_ABI;
   bind_world(m);
   bind_plan(m);
   bind_episode(m);

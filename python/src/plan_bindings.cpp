@@ -59,6 +59,7 @@ py::object plan(const std::shared_ptr<World>& world_ptr, const py::sequence& sta
   r.seed = seed;
   r.preset = preset;
   r.set = settings_of(settings);
+  const ParamOverrides global_set = take_global_plugin_settings(r.global, r.set);
   if (r.map != "local" && r.map != "whole") throw InputError("<python>", "map", "'" + r.map + "': expected local or whole");
   if (!(r.local_size > 0.0)) throw InputError("<python>", "local_size", "must be > 0");
   world.check_position(r.start.x, r.start.y, 0.0, "start");
@@ -66,7 +67,7 @@ py::object plan(const std::shared_ptr<World>& world_ptr, const py::sequence& sta
   if (world.robot_file.empty()) throw InputError(world.file, "robot", "the world names no robot file");
   const RobotSpec spec = load_robot(world.robot_file);
   LocalPlannerInstance inst = make_local_planner(r.planner, spec, plan_overrides(r, "<python>", "preset"));
-  std::unique_ptr<GlobalPathSource> source = make_global_path_source(r.global, spec, r.seed);
+  std::unique_ptr<GlobalPathSource> source = make_global_source(r.global, spec, r.seed, global_set);
 
   PlanOutcome o;
   {
@@ -88,11 +89,37 @@ py::object plan(const std::shared_ptr<World>& world_ptr, const py::sequence& sta
   return out;
 }
 
+// The plugins of a shared object, loaded (plugin.hpp): one dict per plugin it defines.
+py::list load_plugin_py(const std::string& path) {
+  py::list out;
+  for (const PluginInfo& p : load_plugins(path, "path")) {
+    py::dict d;
+    d["kind"] = p.kind == PluginKind::kPlanner ? "planner" : "global_source";
+    d["name"] = p.name;
+    d["description"] = p.description;
+    d["file"] = p.file;
+    d["hash"] = p.hash;
+    d["abi_version"] = p.abi_version;
+    d["capbench_version"] = p.capbench_version;
+    out.append(d);
+  }
+  return out;
+}
+
 }  // namespace
 
 void bind_plan(py::module_& m) {
-  m.def("local_planners", &local_planner_names, "The local planners' names (cap, teb, putn, uneven)");
-  m.def("global_sources", &global_source_names, "The global path sources' names");
+  m.def("local_planners", &local_planner_names,
+        "The local planners' names: cap, teb, putn, uneven, then the loaded planner plugins'");
+  m.def("global_sources", &known_global_sources,
+        "The global path sources' names: hybrid_astar, pf_rrt, none, then the loaded global-path plugins'");
+  m.def("load_plugin", &load_plugin_py, py::arg("path"),
+        R"(Loads a plugin's shared object (capbench/experiments/plugin.hpp; built against this capbench's
+headers), as `capbench episode --planner-plugin / --global-plugin` does, and registers what it defines
+by name: planner plugins for `planner=`, global-path plugins for `global_source=` of plan and
+run_episode, their settings as {'<name>.KEY': VALUE}. Loading a file again is a no-op. Returns one
+dict per plugin: kind ('planner' or 'global_source'), name, description, file, hash, abi_version,
+capbench_version. Raises InputError for a file that is no capbench plugin (ABI, symbols, names).)");
   m.def("plan", &plan, py::arg("world"), py::arg("start"), py::arg("goal"), py::arg("planner") = "cap",
         py::arg("global_source") = "none", py::arg("settings") = py::none(), py::arg("preset") = py::none(),
         py::arg("map") = "local", py::arg("local_size") = 8.0, py::arg("seed") = 1,

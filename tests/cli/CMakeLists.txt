@@ -1,10 +1,14 @@
-capbench_test_folder(cli DEPS capbench::worlds nlohmann_json::nlohmann_json)
+# capbench::experiments: test_plugin.cpp runs an experiment with a hanging plugin under a
+# short wall-clock limit, loading the plugin into test_cli itself (a plugin host).
+capbench_test_folder(cli DEPS capbench::worlds capbench::experiments nlohmann_json::nlohmann_json)
+capbench_plugin_host(test_cli)
 add_dependencies(test_cli capbench)
 
-# Planner plugins that go wrong, for test_plugin.cpp and the bad-input corpus ({plugins}):
-# one source, one shared object per fault (plugins/test_plugins.cpp).
+# Plugins that go wrong, for test_plugin.cpp, the bad-input corpus ({plugins}) and the
+# Python tests: one source, one shared object per fault (plugins/test_plugins.cpp).
 set(capbench_test_plugin_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-foreach(kind faulty bad_abi no_symbol undefined)
+set_property(GLOBAL PROPERTY capbench_test_plugin_dir ${capbench_test_plugin_dir})  # for python/
+foreach(kind faulty bad_abi no_symbol undefined faulty_global bad_abi_global)
   add_library(capbench_test_plugin_${kind} MODULE plugins/test_plugins.cpp)
   string(TOUPPER ${kind} upper)
   target_compile_definitions(capbench_test_plugin_${kind} PRIVATE CAPBENCH_TEST_PLUGIN_${upper})

@@ -29,7 +29,9 @@ inline constexpr const char* kEpisodeError = "error";
 // A global plan as the job uses it.
 struct GlobalPlanOutcome {
   GlobalPlanResult result;
-  std::shared_ptr<const GlobalPath> path;  // set when result.status is ok
+  // Set when result.status is ok; a path with no poses or a non-finite one is turned into
+  // status numerical_failure, so that it never reaches the episode.
+  std::shared_ptr<const GlobalPath> path;
   std::string error;                       // an exception of the source
   double wall_ms = 0.0;
   // The path's largest pitch and roll for the robot's contact rectangle on `prior`
@@ -37,7 +39,7 @@ struct GlobalPlanOutcome {
   std::optional<PathAttitude> attitude;
 };
 
-// Plans with `source` (not "none") on `prior`, the whole world with its trees burnt in
+// Plans with `source` (make_global_source's name, not "none") on `prior`, the whole world with its trees burnt in
 // (World::mapped_heights), as every sweep does.
 GlobalPlanOutcome plan_global_path(const std::string& source, const RobotSpec& robot, std::uint64_t seed,
                                    const ParamOverrides& set, const TerrainMap& prior, const Pose2& start,
@@ -54,8 +56,11 @@ struct EpisodeJob {
   // A planner plugin's file as summary.json records it (local_planner names the loaded
   // plugin); empty: its absolute path.
   std::string planner_plugin_file;
-  std::string global_source = "none";
-  ParamOverrides global_set;  // the source's keys, without prefix
+  std::string global_source = "none";  // make_global_source's name
+  // A global-path plugin's file as summary.json records it (global_source names the
+  // loaded plugin); empty: its absolute path.
+  std::string global_plugin_file;
+  ParamOverrides global_set;  // a built-in source's keys without prefix; a plugin's "<name>.KEY"
   std::uint64_t global_seed = 0;
   // Where the global plan comes from; empty: planned here on the world's prior map.
   std::function<GlobalPlanOutcome()> global_plan;
@@ -94,12 +99,13 @@ struct EpisodeRecord {
   ParamOverrides planner_set;  // every recorded field, "<local_planner>.KEY" = VALUE
   std::string planner_plugin_file;  // as recorded; empty for a built-in planner (loaded when read)
   std::string global, global_source;
-  ParamOverrides global_set;  // every recorded field of the source's config
+  std::string global_plugin_file;  // as recorded; empty for a built-in source (loaded when read)
+  ParamOverrides global_set;  // every recorded field of the source's config (a plugin's prefixed)
   std::uint64_t global_seed = 0, seed = 0;
 };
 
-// Reads `summary_path`. A planner plugin's file is found as the world file is, loaded,
-// and must have the recorded content hash. The world file: `world_file` when given, else the record's
+// Reads `summary_path`. A plugin's file (a planner's, a global path source's) is found as
+// the world file is, loaded, and must have the recorded content hash. The world file: `world_file` when given, else the record's
 // world_file, relative to the working directory or, for an episode of `capbench run`,
 // to the folder of the experiment file that DIR/run.json names. Throws InputError
 // naming the summary and the field for a record that cannot be replayed.

@@ -19,6 +19,8 @@
 //   global_sources:
 //     - {source: hybrid_astar}           # name defaults to source; set: {KEY: VALUE}
 //     - {source: none}
+//     - {plugin: plugins/libroute.so, set: {route.spacing_m: 0.5}}  # a global-path plugin
+//                                        # (plugin.hpp), keys prefixed by its own name
 //   planners:
 //     - {planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5}}  # name defaults to planner
 //     - {plugin: plugins/libmine.so, set: {mine.v_max: 0.5}}    # a planner plugin (plugin.hpp),
@@ -33,6 +35,7 @@
 
 #include "capbench/experiments/episode.hpp"
 #include "capbench/experiments/snapshots.hpp"
+#include "capbench/worlds/content_hash.hpp"
 #include "capbench/worlds/robot.hpp"
 #include "capbench/worlds/world.hpp"
 
@@ -58,8 +61,12 @@ struct ExperimentWorld {
 
 struct ExperimentGlobal {
   std::string name;    // unique within the experiment; used in episode ids and tables
-  std::string source;  // hybrid_astar | pf_rrt | none
-  KeyValues set;
+  std::string source;  // hybrid_astar | pf_rrt | none | a global-path plugin's own name
+  // A global-path plugin's shared object (absolute path) and file_content_hash; empty for
+  // a built-in source. Given as `plugin: FILE` (relative to the experiment file) instead
+  // of `source:`.
+  std::string plugin, plugin_hash;
+  KeyValues set;  // a built-in source's keys without prefix; a plugin's as <source>.KEY
 };
 
 struct ExperimentPlanner {
@@ -105,8 +112,8 @@ struct Experiment {
 // Loads and validates an experiment file; throws InputError(file, field, rule, line).
 Experiment load_experiment(const std::string& path);
 
-// 64-bit FNV-1a, for ids and hashes that must not change between platforms.
-std::uint64_t fnv1a64(const std::string& text);
+// fnv1a64 and hex16 (capbench/worlds/content_hash.hpp): for ids and hashes that must not
+// change between platforms.
 
 // FNV-1a over a heightfield's grid geometry and the bit patterns of its heights.
 std::uint64_t terrain_content_hash(const Heightfield& h);
