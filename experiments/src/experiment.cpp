@@ -47,13 +47,19 @@ void as_file_error(const YamlReader& r, const std::string& key, F&& f) {
   }
 }
 
-// The plugin of an entry's `plugin: FILE` (relative to the experiment file's folder
-// `base`); `file`: its absolute path.
-PluginInfo load_plugin_entry(const YamlReader& entry, const fs::path& base, PluginKind kind, std::string& file) {
+// The name an entry goes by: its built-in `key` (source, planner), or the name of the
+// plugin of `kind` its `plugin: FILE` names (relative to the experiment file), whose
+// absolute path and content hash are returned in *file and *hash.
+std::string builtin_or_plugin(const YamlReader& entry, const char* key, PluginKind kind, const fs::path& base,
+                              std::string* file, std::string* hash) {
+  if (!entry.has("plugin")) return entry.get_string(key);
+  if (entry.has(key)) entry.fail("plugin", std::string("give either ") + key + " or plugin, not both");
   const fs::path f = entry.get_string("plugin");
-  file = (f.is_absolute() ? f : base / f).lexically_normal().string();
+  *file = (f.is_absolute() ? f : base / f).lexically_normal().string();
   try {
-    return load_plugin(file, kind, "");
+    const PluginInfo info = load_plugin(*file, kind, "");
+    *hash = info.hash;
+    return info.name;
   } catch (const InputError& err) {
     entry.fail("plugin", err.what());
   }
@@ -145,15 +151,7 @@ Experiment load_experiment(const std::string& path) {
   std::set<std::string> global_names;
   for (const YamlReader& g : globals) {
     ExperimentGlobal eg;
-    if (g.has("plugin")) {
-      // A source of the user's own, a shared object named relative to this file.
-      if (g.has("source")) g.fail("plugin", "give either source or plugin, not both");
-      const PluginInfo info = load_plugin_entry(g, base, PluginKind::kGlobalPath, eg.plugin);
-      eg.source = info.name;
-      eg.plugin_hash = info.hash;
-    } else {
-      eg.source = g.get_string("source");
-    }
+    eg.source = builtin_or_plugin(g, "source", PluginKind::kGlobalPath, base, &eg.plugin, &eg.plugin_hash);
     eg.name = g.get_path_name("name", eg.source);
     eg.set = read_key_values(g, "set");
     const auto known = known_global_sources();
@@ -176,15 +174,7 @@ Experiment load_experiment(const std::string& path) {
   std::set<std::string> planner_names;
   for (const YamlReader& p : planners) {
     ExperimentPlanner ep;
-    if (p.has("plugin")) {
-      // A planner of the user's own, a shared object named relative to this file.
-      if (p.has("planner")) p.fail("plugin", "give either planner or plugin, not both");
-      const PluginInfo info = load_plugin_entry(p, base, PluginKind::kPlanner, ep.plugin);
-      ep.planner = info.name;
-      ep.plugin_hash = info.hash;
-    } else {
-      ep.planner = p.get_string("planner");
-    }
+    ep.planner = builtin_or_plugin(p, "planner", PluginKind::kPlanner, base, &ep.plugin, &ep.plugin_hash);
     ep.name = p.get_path_name("name", ep.planner);
     for (auto& [k, val] : read_key_values(p, "set")) {
       if (k.rfind(ep.planner + ".", 0) == 0 || (k.rfind("mpc.", 0) != 0 && k.rfind("episode.", 0) != 0))
