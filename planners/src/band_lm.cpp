@@ -281,6 +281,19 @@ double cubic_step(double f0, double d0, double a, double fa, double da, double l
   return best;
 }
 
+// The minimiser over [lo, hi] of the quadratic through phi(0) = f0, phi'(0) = d0 and
+// phi(a) = fa.
+double quadratic_step(double f0, double d0, double a, double fa, double lo, double hi) {
+  const double c = (fa - f0 - d0 * a) / (a * a);
+  const auto q = [&](double t) { return (c * t + d0) * t; };
+  double best = q(lo) <= q(hi) ? lo : hi;
+  if (c > 0.0) {
+    const double t = -d0 / (2.0 * c);
+    if (t >= lo && t <= hi && q(t) < q(best)) best = t;
+  }
+  return best;
+}
+
 }  // namespace
 
 BandLmSummary BandLm::solve(const BandLmOptions& o) {
@@ -327,17 +340,21 @@ BandLmSummary BandLm::solve(const BandLmOptions& o) {
     // interpolation from the value and slope at both ends, contraction in [1e-3, 0.6]
     // (Ceres' defaults for the same search).
     const double d0 = g_.dot(step);
+    const bool cubic = o.line_search == LmLineSearch::kCubic;
     double alpha = 1.0, fa = 0.0;
     bool valid = false, stored = false;  // stored: jstore_ and g_try hold J and g at x_try
     for (int ls = 0; ls < 20; ++ls) {
       project(alpha, &x_try);
       write_x(x_try);
       ++sum.evaluations;
-      valid = evaluate(true, &fa, &g_try);
-      stored = valid;
+      valid = cubic ? evaluate(true, &fa, &g_try) : evaluate(false, &fa);
+      stored = valid && cubic;
       if (valid && fa <= cost + 1e-4 * alpha * d0) break;
       const double lo = 1e-3 * alpha, hi = 0.6 * alpha;
-      alpha = valid ? cubic_step(cost, d0, alpha, fa, g_try.dot(step), lo, hi) : 0.5 * alpha;
+      if (!valid)
+        alpha *= 0.5;
+      else
+        alpha = cubic ? cubic_step(cost, d0, alpha, fa, g_try.dot(step), lo, hi) : quadratic_step(cost, d0, alpha, fa, lo, hi);
       valid = false;
     }
     if (!valid) {  // the search failed: the full step, as Ceres keeps it

@@ -37,6 +37,12 @@ const std::vector<std::pair<TebResizeRule, std::string>>& teb_resize_rule_names(
   return names;
 }
 
+const std::vector<std::pair<LmLineSearch, std::string>>& lm_line_search_names() {
+  static const std::vector<std::pair<LmLineSearch, std::string>> names{{LmLineSearch::kCubic, "cubic"},
+                                                                      {LmLineSearch::kQuadratic, "quadratic"}};
+  return names;
+}
+
 const std::vector<std::pair<LmStepRule, std::string>>& lm_step_rule_names() {
   static const std::vector<std::pair<LmStepRule, std::string>> names{{LmStepRule::kCeres, "ceres"},
                                                                     {LmStepRule::kG2o, "g2o"}};
@@ -109,6 +115,9 @@ void TebConfig::fields(settings::Visitor& v) {
   settings::enumeration(v, "lm_step_rule", lm_step_rule, lm_step_rule_names(),
                         settings::described("BandLm's LM step rule: ceres (trust region) or g2o (TEB's "
                                             "Levenberg; needs solver = band_lm)"));
+  settings::enumeration(v, "lm_line_search", lm_line_search, lm_line_search_names(),
+                        settings::described("BandLm's line search (ceres step rule): cubic (Ceres' default, "
+                                            "Jacobians at every trial) or quadratic (cost only at trials)"));
   v.integer("feasibility_check_poses", feasibility_check_poses,
             closed("", 0, 10000, "TEB's feasibility check on poses 0..this after each plan (0: none; TEB: 5)"));
   v.number("feasibility_radius", feasibility_radius,
@@ -157,7 +166,7 @@ class CeresBandSolver final : public BandSolver {
 // BandLm (band_lm.hpp): the same step rule on the banded normal equations.
 class BandLmBandSolver final : public BandSolver {
  public:
-  explicit BandLmBandSolver(LmStepRule rule) : rule_(rule) {}
+  BandLmBandSolver(LmStepRule rule, LmLineSearch line_search) : rule_(rule), line_search_(line_search) {}
   void add(ceres::CostFunction* cost, std::initializer_list<double*> blocks) override { lm_.add(cost, blocks); }
   void add_band(Band& band, double min_dt) override {
     // Interleaved pose k, gap k: J^T J stays banded.
@@ -177,6 +186,7 @@ class BandLmBandSolver final : public BandSolver {
   Result solve(int max_iterations) override {
     BandLmOptions opt;
     opt.step_rule = rule_;
+    opt.line_search = line_search_;
     opt.max_iterations = max_iterations;
     const BandLmSummary summary = lm_.solve(opt);
     return {summary.iterations, summary.ok ? summary.final_cost : std::numeric_limits<double>::quiet_NaN()};
@@ -184,6 +194,7 @@ class BandLmBandSolver final : public BandSolver {
 
  private:
   LmStepRule rule_;
+  LmLineSearch line_search_;
   BandLm lm_;
 };
 
@@ -197,8 +208,8 @@ void require(bool ok, const std::string& prefix, const char* field, V v, const c
 
 }  // namespace
 
-std::unique_ptr<BandSolver> make_band_solver(TebSolver solver, LmStepRule step_rule) {
-  if (solver == TebSolver::kBandLm) return std::make_unique<BandLmBandSolver>(step_rule);
+std::unique_ptr<BandSolver> make_band_solver(TebSolver solver, LmStepRule step_rule, LmLineSearch line_search) {
+  if (solver == TebSolver::kBandLm) return std::make_unique<BandLmBandSolver>(step_rule, line_search);
   return std::make_unique<CeresBandSolver>();
 }
 
@@ -210,6 +221,8 @@ void TebConfig::validate(const std::string& p) const {
           penalty_epsilon, "must be below every limit");
   require(lm_step_rule != LmStepRule::kG2o || solver == TebSolver::kBandLm, p, "lm_step_rule", "g2o",
           "needs solver = band_lm (Ceres has its own step rule)");
+  require(lm_line_search == LmLineSearch::kCubic || (solver == TebSolver::kBandLm && lm_step_rule == LmStepRule::kCeres),
+          p, "lm_line_search", "quadratic", "needs solver = band_lm and lm_step_rule = ceres (g2o's rule has no line search)");
 }
 
 TimedTrajectory Band::to_trajectory() const {
@@ -556,7 +569,7 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
 
     // The band's parameter blocks; the start pose is held, the goal pose held or (free
     // goal heading) only its position.
-    const std::unique_ptr<BandSolver> solver = make_band_solver(c.solver, c.lm_step_rule);
+    const std::unique_ptr<BandSolver> solver = make_band_solver(c.solver, c.lm_step_rule, c.lm_line_search);
     solver->add_band(band_, kMinDt);
     solver->hold_pose(band_.poses[0].data());
     if (goal_yaw_fixed) solver->hold_pose(band_.poses[n - 1].data());

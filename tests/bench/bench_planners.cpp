@@ -128,6 +128,15 @@ void BM_CapReplanCycleCeres(benchmark::State& state) {
 }
 BENCHMARK(BM_CapReplanCycleCeres)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
+// The same cycle with the line search's quadratic interpolation (cap.lm_line_search):
+// trial points evaluated without Jacobians.
+void BM_CapReplanCycleQuadraticSearch(benchmark::State& state) {
+  capbench::CapConfig cfg;
+  cfg.teb.lm_line_search = capbench::LmLineSearch::kQuadratic;
+  replan_cycle(state, cfg);
+}
+BENCHMARK(BM_CapReplanCycleQuadraticSearch)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
 // The same cycle with fewer outer x inner iterations than TEB's 4 x 5 (cap.outer_iterations,
 // cap.inner_iterations): what each round of the solve costs.
 void BM_CapReplanCycleIterations(benchmark::State& state) {

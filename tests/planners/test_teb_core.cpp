@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include "capbench/planners/teb_core.hpp"
@@ -189,6 +190,27 @@ TEST(TebResize, OnePassWithTebsRecheckSplitsAGapFully) {
   ASSERT_EQ(kept.dt.size(), 3u);
   EXPECT_EQ(kept.dt[1], 0.3);
   EXPECT_NEAR(kept.dt[2], 0.5, 1e-15);
+}
+
+TEST(TebConfigRules, QuadraticLineSearchNeedsBandLmsCeresRule) {
+  TebConfig c;
+  c.lm_line_search = LmLineSearch::kQuadratic;
+  for (const auto& [solver, rule, ok] : {std::tuple{TebSolver::kCeres, LmStepRule::kCeres, false},
+                                         std::tuple{TebSolver::kBandLm, LmStepRule::kG2o, false},
+                                         std::tuple{TebSolver::kBandLm, LmStepRule::kCeres, true}}) {
+    c.solver = solver;
+    c.lm_step_rule = rule;
+    if (ok) {
+      EXPECT_NO_THROW(c.validate("cap"));
+      continue;
+    }
+    try {
+      c.validate("cap");
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "cap.lm_line_search");
+    }
+  }
 }
 
 TEST(TebConfigRules, G2oStepRuleNeedsBandLm) {

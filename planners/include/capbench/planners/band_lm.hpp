@@ -55,6 +55,14 @@ class TermSink {
 // Which LM step rule BandLm::solve follows (see the header comment).
 enum class LmStepRule { kCeres, kG2o };
 
+// The interpolation of the kCeres rule's backtracking search (Ceres'
+// line_search_interpolation_type). kCubic (default, Ceres' default): each trial point is
+// evaluated with its Jacobians, for the slope at both ends. kQuadratic: trial points are
+// evaluated for their cost alone and the next step is the minimiser of the quadratic
+// through phi(0), phi'(0) and phi(alpha); the accepted point is then evaluated once with
+// its Jacobians.
+enum class LmLineSearch { kCubic, kQuadratic };
+
 struct BandLmOptions {
   LmStepRule step_rule = LmStepRule::kCeres;
   int max_iterations = 5;               // iterations, successful or not (Ceres' max_num_iterations)
@@ -66,6 +74,7 @@ struct BandLmOptions {
   // there instead of evaluating again: the same numbers, one evaluation fewer per
   // accepted step. false evaluates again (kept so that a test can compare the two).
   bool reuse_search_jacobians = true;
+  LmLineSearch line_search = LmLineSearch::kCubic;
   // kG2o only (the Ceres-rule fields above, but max_iterations, do not apply to it).
   double g2o_tau = 1e-5;     // lambda_0 = tau * max diag(J^T J)
   int g2o_max_trials = 10;   // steps tried per iteration (g2o's maxTrialsAfterFailure)

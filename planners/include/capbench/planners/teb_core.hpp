@@ -56,6 +56,7 @@ enum class TebResizeRule { kCapbench, kTeb };
 const std::vector<std::pair<TebResizeRule, std::string>>& teb_resize_rule_names();
 
 const std::vector<std::pair<LmStepRule, std::string>>& lm_step_rule_names();
+const std::vector<std::pair<LmLineSearch, std::string>>& lm_line_search_names();
 
 struct TebConfig {
   // Band resizing [s]: split gaps above 2*dt_ref, merge gaps below dt_ref - hysteresis.
@@ -112,6 +113,9 @@ struct TebConfig {
   // BandLm's step rule: Ceres' trust region (default) or g2o's Levenberg (TEB's solver);
   // g2o needs solver = band_lm.
   LmStepRule lm_step_rule = LmStepRule::kCeres;
+  // The ceres step rule's line search interpolation (band_lm.hpp: LmLineSearch): cubic
+  // (Ceres' default) or quadratic (trial points without Jacobians); needs solver = band_lm.
+  LmLineSearch lm_line_search = LmLineSearch::kCubic;
   // TEB's isTrajectoryFeasible on the first poses after each plan (feasible()): poses
   // 0..feasibility_check_poses (0: no check; TEB's feasibility_check_no_poses 5, the
   // default), and the radius [m] around a pose centre that must hold no obstacle sample
@@ -170,7 +174,8 @@ class BandSolver : public TermSink {
   virtual Result solve(int max_iterations) = 0;
 };
 
-std::unique_ptr<BandSolver> make_band_solver(TebSolver solver, LmStepRule step_rule = LmStepRule::kCeres);
+std::unique_ptr<BandSolver> make_band_solver(TebSolver solver, LmStepRule step_rule = LmStepRule::kCeres,
+                                             LmLineSearch line_search = LmLineSearch::kCubic);
 
 struct TebSolveInfo {
   int lm_iterations = 0;
