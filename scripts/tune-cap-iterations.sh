@@ -12,9 +12,13 @@
 #          140 tasks), paired: `capbench table`'s exact McNemar test on success and
 #          Wilcoxon test on Upsilon. The budget becomes CAP's default only if neither
 #          shows a significant drop in success or rise in Upsilon at alpha 0.05.
+#   search the line search's quadratic interpolation (cap.lm_line_search, a speed choice, no
+#          outcome looked at before) against the cubic default, both 4 x 5, on the same
+#          test tasks and by the same paired tests and rule as judge.
 #
 #   bash scripts/tune-cap-iterations.sh tune  [CAPBENCH] [OUT]   (OUT default results/tuning/cap-iterations)
 #   bash scripts/tune-cap-iterations.sh judge CHOSEN [CAPBENCH] [OUT]   (OUT default build/runs/cap-iterations-judge)
+#   bash scripts/tune-cap-iterations.sh search [CAPBENCH] [OUT]   (OUT default build/runs/cap-line-search)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 stage=${1:?usage: tune-cap-iterations.sh tune|judge ...}
@@ -27,8 +31,9 @@ capbench=${1:-build/release/experiments/capbench}
 suite=build/suites/rough
 [ -f "$suite/experiment.yaml" ] || "$capbench" suite generate suites/rough.yaml --out "$suite" --quiet
 
-entry() {  # outer inner
-  echo "  - {name: cap_$1x$2, planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5, cap.outer_iterations: $1, cap.inner_iterations: $2}}"
+entry() {  # outer inner [line search]
+  local search=${3:+, cap.lm_line_search: $3}
+  echo "  - {name: cap_$1x$2${3:+_$3}, planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5, cap.outer_iterations: $1, cap.inner_iterations: $2$search}}"
 }
 header() {  # name description
   echo "# Written by scripts/tune-cap-iterations.sh from $suite."
@@ -37,6 +42,12 @@ header() {  # name description
   echo "description: $2"
 }
 worlds_of() { grep -E '^  - \{file: worlds/' "$1"; }
+test_worlds() { worlds_of "$suite/experiment.yaml" | grep -vxF -f <(worlds_of "$suite/train.yaml") | awk '(NR - 1) % 2 == 0'; }
+paired_tables() {  # run folder
+  "$capbench" table "$1" --format csv-pairs --out "$1/pairs.csv"
+  "$capbench" table "$1" --out "$1/table.md"
+  echo "tune-cap-iterations: $1/table.md, $1/pairs.csv"
+}
 
 case "$stage" in
   tune)
@@ -65,15 +76,27 @@ case "$stage" in
       entry 4 5
       entry "${chosen%x*}" "${chosen#*x}"
       echo "worlds:"
-      worlds_of "$suite/experiment.yaml" | grep -vxF -f <(worlds_of "$suite/train.yaml") | awk '(NR - 1) % 2 == 0'
+      test_worlds
     } > "$f"
     "$capbench" run "$f" --out "$out" --jobs 2 --resume --no-table
-    "$capbench" table "$out" --format csv-pairs --out "$out/pairs.csv"
-    "$capbench" table "$out" --out "$out/table.md"
-    echo "tune-cap-iterations: $out/table.md, $out/pairs.csv"
+    paired_tables "$out"
+    ;;
+  search)
+    out=${2:-build/runs/cap-line-search}
+    f="$suite/judge-cap-line-search.yaml"
+    {
+      header cap-line-search "CAP's line search, quadratic against cubic, on the rough suite's test worlds, paired"
+      echo "planners:"
+      entry 4 5 cubic
+      entry 4 5 quadratic
+      echo "worlds:"
+      test_worlds
+    } > "$f"
+    "$capbench" run "$f" --out "$out" --jobs 2 --resume --no-table
+    paired_tables "$out"
     ;;
   *)
-    echo "tune-cap-iterations.sh: unknown stage '$stage' (tune | judge)" >&2
+    echo "tune-cap-iterations.sh: unknown stage '$stage' (tune | judge | search)" >&2
     exit 2
     ;;
 esac
