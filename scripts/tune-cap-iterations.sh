@@ -43,10 +43,21 @@ header() {  # name description
 }
 worlds_of() { grep -E '^  - \{file: worlds/' "$1"; }
 test_worlds() { worlds_of "$suite/experiment.yaml" | grep -vxF -f <(worlds_of "$suite/train.yaml") | awk '(NR - 1) % 2 == 0'; }
-paired_tables() {  # run folder
-  "$capbench" table "$1" --format csv-pairs --out "$1/pairs.csv"
-  "$capbench" table "$1" --out "$1/table.md"
-  echo "tune-cap-iterations: $1/table.md, $1/pairs.csv"
+# Two entries on the test worlds, run and tabled with the paired tests.
+paired() {  # out name description "entry args A" "entry args B"
+  local out=$1 f="$suite/$2.yaml"
+  {
+    header "$2" "$3"
+    echo "planners:"
+    entry $4
+    entry $5
+    echo "worlds:"
+    test_worlds
+  } > "$f"
+  "$capbench" run "$f" --out "$out" --jobs 2 --resume --no-table
+  "$capbench" table "$out" --format csv-pairs --out "$out/pairs.csv"
+  "$capbench" table "$out" --out "$out/table.md"
+  echo "tune-cap-iterations: $out/table.md, $out/pairs.csv"
 }
 
 case "$stage" in
@@ -68,32 +79,12 @@ case "$stage" in
     echo "tune-cap-iterations: $out/summary.md"
     ;;
   judge)
-    out=${2:-build/runs/cap-iterations-judge}
-    f="$suite/judge-cap-iterations.yaml"
-    {
-      header cap-iterations-judge "CAP's budget $chosen against 4 x 5 on the rough suite's test worlds, paired"
-      echo "planners:"
-      entry 4 5
-      entry "${chosen%x*}" "${chosen#*x}"
-      echo "worlds:"
-      test_worlds
-    } > "$f"
-    "$capbench" run "$f" --out "$out" --jobs 2 --resume --no-table
-    paired_tables "$out"
+    paired "${2:-build/runs/cap-iterations-judge}" cap-iterations-judge \
+      "CAP's budget $chosen against 4 x 5 on the rough suite's test worlds, paired" "4 5" "${chosen%x*} ${chosen#*x}"
     ;;
   search)
-    out=${2:-build/runs/cap-line-search}
-    f="$suite/judge-cap-line-search.yaml"
-    {
-      header cap-line-search "CAP's line search, quadratic against cubic, on the rough suite's test worlds, paired"
-      echo "planners:"
-      entry 4 5 cubic
-      entry 4 5 quadratic
-      echo "worlds:"
-      test_worlds
-    } > "$f"
-    "$capbench" run "$f" --out "$out" --jobs 2 --resume --no-table
-    paired_tables "$out"
+    paired "${2:-build/runs/cap-line-search}" cap-line-search \
+      "CAP's line search, quadratic against cubic, on the rough suite's test worlds, paired" "4 5 cubic" "4 5 quadratic"
     ;;
   *)
     echo "tune-cap-iterations.sh: unknown stage '$stage' (tune | judge | search)" >&2

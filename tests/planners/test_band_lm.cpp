@@ -54,38 +54,26 @@ struct Rosenbrock {
   }
 };
 
+// With either line search interpolation (the quadratic one evaluates its trial points
+// without Jacobians).
 TEST(BandLm, SolvesRosenbrockFromTheClassicStart) {
-  std::array<double, 2> p = {-1.2, 1.0};
-  BandLm lm;
-  lm.add_block(p.data(), 2);
-  lm.add(new ceres::AutoDiffCostFunction<Rosenbrock, 2, 2>(new Rosenbrock), {p.data()});
-  BandLmOptions o;
-  o.max_iterations = 100;
-  o.function_tolerance = 0.0;
-  const BandLmSummary s = lm.solve(o);
-  EXPECT_TRUE(s.ok);
-  EXPECT_NEAR(p[0], 1.0, 1e-6);
-  EXPECT_NEAR(p[1], 1.0, 1e-6);
-  EXPECT_LT(s.final_cost, 1e-12);
-  EXPECT_NEAR(s.initial_cost, 0.5 * (4.4 * 4.4 + 2.2 * 2.2), 1e-9);
-}
-
-// The quadratic interpolation (trial points evaluated without Jacobians) reaches
-// Rosenbrock's minimum from the classic start, as the cubic one does.
-TEST(BandLm, QuadraticLineSearchReachesTheSameMinima) {
-  std::array<double, 2> p = {-1.2, 1.0};
-  BandLm lm;
-  lm.add_block(p.data(), 2);
-  lm.add(new ceres::AutoDiffCostFunction<Rosenbrock, 2, 2>(new Rosenbrock), {p.data()});
-  BandLmOptions o;
-  o.max_iterations = 100;
-  o.function_tolerance = 0.0;
-  o.line_search = LmLineSearch::kQuadratic;
-  const BandLmSummary s = lm.solve(o);
-  EXPECT_TRUE(s.ok);
-  EXPECT_NEAR(p[0], 1.0, 1e-6);
-  EXPECT_NEAR(p[1], 1.0, 1e-6);
-  EXPECT_LT(s.final_cost, 1e-12);
+  for (const LmLineSearch search : {LmLineSearch::kCubic, LmLineSearch::kQuadratic}) {
+    SCOPED_TRACE(search == LmLineSearch::kCubic ? "cubic" : "quadratic");
+    std::array<double, 2> p = {-1.2, 1.0};
+    BandLm lm;
+    lm.add_block(p.data(), 2);
+    lm.add(new ceres::AutoDiffCostFunction<Rosenbrock, 2, 2>(new Rosenbrock), {p.data()});
+    BandLmOptions o;
+    o.max_iterations = 100;
+    o.function_tolerance = 0.0;
+    o.line_search = search;
+    const BandLmSummary s = lm.solve(o);
+    EXPECT_TRUE(s.ok);
+    EXPECT_NEAR(p[0], 1.0, 1e-6);
+    EXPECT_NEAR(p[1], 1.0, 1e-6);
+    EXPECT_LT(s.final_cost, 1e-12);
+    EXPECT_NEAR(s.initial_cost, 0.5 * (4.4 * 4.4 + 2.2 * 2.2), 1e-9);
+  }
 }
 
 // r = x - target per element: the bound and the constant element must hold.
