@@ -163,6 +163,26 @@ EpisodeOutcome run_episode_job(const EpisodeJob& job) {
   return o;
 }
 
+std::string resolve_recorded_file(const std::string& recorded, const std::string& summary_path, const char* field,
+                                  const char* hint) {
+  if (recorded.empty()) throw InputError(summary_path, field, "is empty" + std::string(hint));
+  const fs::path r(recorded);
+  if (r.is_absolute() || fs::exists(r)) return recorded;
+  const fs::path run_json = fs::path(summary_path).parent_path().parent_path().parent_path() / "run.json";
+  std::error_code ec;
+  if (fs::is_regular_file(run_json, ec)) {
+    try {
+      const auto run = nlohmann::json::parse(read_input_file(run_json.string(), "run.json", 16u << 20));
+      if (run.contains("experiment_file") && run["experiment_file"].is_string()) {
+        const fs::path candidate = fs::path(run["experiment_file"].get<std::string>()).parent_path() / r;
+        if (fs::exists(candidate)) return candidate.lexically_normal().string();
+      }
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  throw InputError(summary_path, field, "'" + excerpt(recorded) + "' is not found from here" + hint);
+}
+
 namespace {
 
 const nlohmann::json& member(const nlohmann::json& j, const char* key, const std::string& file, const std::string& at) {
@@ -199,27 +219,6 @@ std::vector<double> numbers_member(const nlohmann::json& j, const char* key, con
 // own readers and their messages.
 YamlReader as_yaml(const nlohmann::json& j, const std::string& file, const std::string& at) {
   return YamlReader(YAML::Load(j.dump()), file, at);
-}
-
-// A file of a record (the world's, a plugin's): as given, relative to the working
-// directory, or relative to the experiment file of the run the episode folder belongs to.
-std::string resolve_recorded_file(const std::string& recorded, const std::string& summary_path, const char* field,
-                                  const char* hint) {
-  const fs::path r(recorded);
-  if (r.is_absolute() || fs::exists(r)) return recorded;
-  const fs::path run_json = fs::path(summary_path).parent_path().parent_path().parent_path() / "run.json";
-  std::error_code ec;
-  if (fs::is_regular_file(run_json, ec)) {
-    try {
-      const auto run = nlohmann::json::parse(read_input_file(run_json.string(), "run.json", 16u << 20));
-      if (run.contains("experiment_file") && run["experiment_file"].is_string()) {
-        const fs::path candidate = fs::path(run["experiment_file"].get<std::string>()).parent_path() / r;
-        if (fs::exists(candidate)) return candidate.lexically_normal().string();
-      }
-    } catch (const nlohmann::json::exception&) {
-    }
-  }
-  throw InputError(summary_path, field, "'" + excerpt(recorded) + "' is not found from here" + hint);
 }
 
 std::string resolve_world_file(const std::string& recorded, const std::string& summary_path) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "capbench/experiments/episode_job.hpp"
 #include "capbench/experiments/experiment.hpp"
 #include "capbench/experiments/table.hpp"
 #include "capbench/worlds/error.hpp"
@@ -336,8 +337,6 @@ bool failed(const EpisodeSummary& e) {
 // The worlds of the run's episodes, each loaded once, with the hash of what was loaded.
 class WorldCache {
  public:
-  explicit WorldCache(std::string dir) : dir_(std::move(dir)) {}
-
   // The mapped heights of the summary's world; InputError when its world_file is not
   // found or no longer holds the world the episode ran on.
   const Heightfield& heights_of(const EpisodeSummary& e) {
@@ -362,45 +361,12 @@ class WorldCache {
     std::string hash;
   };
 
-  // As read_episode_record resolves it: as given (absolute, or relative to the working
-  // directory), else relative to the folder of the experiment file DIR/run.json names,
-  // since `capbench run` records world files relative to that.
-  std::string resolve(const std::string& recorded, const std::string& summary) {
-    std::error_code ec;
-    const fs::path r(recorded);
-    if (!recorded.empty() && (r.is_absolute() || fs::exists(r, ec))) return fs::absolute(r).lexically_normal().string();
-    if (const std::string exp = experiment_file(); !recorded.empty() && !exp.empty()) {
-      const fs::path candidate = fs::path(exp).parent_path() / r;
-      if (fs::exists(candidate, ec)) return fs::absolute(candidate).lexically_normal().string();
-    }
-    throw InputError(summary, "world_file",
-                     "'" + excerpt(recorded) +
-                         "' is not found (from the working directory, nor from the experiment file of run.json)");
+  // As a replay finds it (resolve_recorded_file), made absolute: the key of the cache.
+  static std::string resolve(const std::string& recorded, const std::string& summary) {
+    return fs::absolute(resolve_recorded_file(recorded, summary, "world_file", "")).lexically_normal().string();
   }
 
-  // DIR/run.json's experiment_file; "" where there is none.
-  std::string experiment_file() {
-    if (!experiment_read_) {
-      experiment_read_ = true;
-      const fs::path run = fs::path(dir_) / "run.json";
-      std::error_code ec;
-      if (fs::is_regular_file(run, ec)) {
-        try {
-          const auto j = nlohmann::json::parse(read_input_file(run.string(), "run.json", kMaxTextFileBytes));
-          if (j.contains("experiment_file") && j["experiment_file"].is_string())
-            experiment_ = j["experiment_file"].get<std::string>();
-        } catch (const nlohmann::json::exception&) {
-          throw InputError(run.string(), "", "is not valid JSON");
-        }
-      }
-    }
-    return experiment_;
-  }
-
-  std::string dir_;
   std::map<std::string, Loaded> worlds_;
-  bool experiment_read_ = false;
-  std::string experiment_;
 };
 
 // The episode's time series window and where its patch lies. `columns` is the header
@@ -472,7 +438,7 @@ FailureArchive failures_npz(const std::string& dir) {
   std::vector<Failure> fails;
   std::vector<std::string> columns;
   std::string columns_file;
-  WorldCache worlds(dir);
+  WorldCache worlds;
   for (const EpisodeSummary& e : summaries) {
     if (!failed(e)) continue;
     Failure r = failure_of(e);

@@ -111,6 +111,15 @@ struct EpisodeRecord {
 // naming the summary and the field for a record that cannot be replayed.
 EpisodeRecord read_episode_record(const std::string& summary_path, const std::string& world_file = "");
 
+// A file an episode's record names (its world_file, a plugin's file), found as a replay
+// finds it: as given (absolute, or relative to the working directory), else relative to
+// the folder of the experiment file that the run.json of the episode's run names (the
+// summary being RUN/episodes/ID/summary.json), since `capbench run` records files
+// relative to that. Throws InputError(summary_path, field, "... is not found from here"
+// + hint).
+std::string resolve_recorded_file(const std::string& recorded, const std::string& summary_path, const char* field,
+                                  const char* hint);
+
 // The job that re-runs a recorded episode on `world` (loaded from record.world_file,
 // its `contact` set to record.ground).
 EpisodeJob replay_job(const EpisodeRecord& record, const World& world);
