@@ -2,7 +2,6 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 
 #include "../support/run_cli.hpp"
@@ -57,11 +56,14 @@ TEST(CliWorld, VersionIsTheProjectVersionAndThePluginAbi) {
   std::ifstream f(source_dir() + "/CMakeLists.txt");
   std::stringstream text;
   text << f.rdbuf();
-  std::smatch m;
-  const std::string cmake = text.str();
-  ASSERT_TRUE(std::regex_search(cmake, m, std::regex(R"(project\(capbench VERSION ([0-9.]+))")));
-  EXPECT_EQ(m[1].str(), CAPBENCH_VERSION_STRING);
+  // No std::regex: GCC 12 warns inside <regex> at -O1 (the sanitizer build's -Werror).
+  const std::string cmake = text.str(), key = "project(capbench VERSION ";
+  const std::size_t at = cmake.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t begin = at + key.size(), end = cmake.find_first_not_of("0123456789.", begin);
+  const std::string version = cmake.substr(begin, end - begin);
+  EXPECT_EQ(version, CAPBENCH_VERSION_STRING);
   const CliResult r = run_cli("--version");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.out, "capbench " + m[1].str() + " (planner plugin ABI " + std::to_string(CAPBENCH_PLANNER_PLUGIN_ABI) + ")\n");
+  EXPECT_EQ(r.out, "capbench " + version + " (planner plugin ABI " + std::to_string(CAPBENCH_PLANNER_PLUGIN_ABI) + ")\n");
 }
