@@ -44,10 +44,13 @@ TiltExcessCost::TiltExcessCost(const PoseNormal& normal, double xi_none, double 
                     ? step_ / (0.5 * std::hypot(normal.contacts().w, normal.contacts().l))
                     : 0.0) {}
 
-double TiltExcessCost::tilt(double x, double y, double yaw) const {
-  const double nz = normal_(x, y, yaw).z();
-  return std::acos(std::clamp(nz, -1.0, 1.0));
-}
+namespace {
+
+double tilt_of(const Eigen::Vector3d& n) { return std::acos(std::clamp(n.z(), -1.0, 1.0)); }
+
+}  // namespace
+
+double TiltExcessCost::tilt(double x, double y, double yaw) const { return tilt_of(normal_(x, y, yaw)); }
 
 bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) const {
   const double x = p[0][0], y = p[0][1], yaw = p[0][2];
@@ -58,18 +61,31 @@ bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) c
   // point repeats. Ceres evaluates serially here (num_threads = 1).
   if (!(memo_valid_ && x == memo_x_ && y == memo_y_ && (!by_yaw || yaw == memo_yaw_) &&
         (memo_has_j_ || !want_j))) {
-    const double e = tilt(x, y, yaw) - xi_none_;
+    // The Kriged normal's stencil shares its axes: the points off x share y's, and
+    // those off y share x's (the same values as separate queries, with fewer exponentials).
+    const GroundNormalField& f = normal_.field();
+    GroundNormalField::Axis ax, ay;
+    if (!by_yaw) ax = f.axis_x(x), ay = f.axis_y(y);
+    const double e = (by_yaw ? tilt(x, y, yaw) : tilt_of(f.normal_at(ax, ay))) - xi_none_;
     memo_r_ = e > 0.0 ? s_ * e : 0.0;
     memo_j_[0] = memo_j_[1] = memo_j_[2] = 0.0;
     memo_has_j_ = want_j;
     if (want_j && e > 0.0) {
       // Central differences of the normal, step half a cell: the field is smooth on
       // that scale and its own derivative is not available in closed form.
-      memo_j_[0] = s_ * (tilt(x + step_, y, yaw) - tilt(x - step_, y, yaw)) / (2.0 * step_);
-      memo_j_[1] = s_ * (tilt(x, y + step_, yaw) - tilt(x, y - step_, yaw)) / (2.0 * step_);
-      // The contact plane turns with the heading; the Kriged normal does not (0).
-      if (by_yaw)
+      if (by_yaw) {
+        memo_j_[0] = s_ * (tilt(x + step_, y, yaw) - tilt(x - step_, y, yaw)) / (2.0 * step_);
+        memo_j_[1] = s_ * (tilt(x, y + step_, yaw) - tilt(x, y - step_, yaw)) / (2.0 * step_);
+        // The contact plane turns with the heading; the Kriged normal does not (0).
         memo_j_[2] = s_ * (tilt(x, y, yaw + yaw_step_) - tilt(x, y, yaw - yaw_step_)) / (2.0 * yaw_step_);
+      } else {
+        const double tx_p = tilt_of(f.normal_at(f.axis_x(x + step_), ay));
+        const double tx_m = tilt_of(f.normal_at(f.axis_x(x - step_), ay));
+        memo_j_[0] = s_ * (tx_p - tx_m) / (2.0 * step_);
+        const double ty_p = tilt_of(f.normal_at(ax, f.axis_y(y + step_)));
+        const double ty_m = tilt_of(f.normal_at(ax, f.axis_y(y - step_)));
+        memo_j_[1] = s_ * (ty_p - ty_m) / (2.0 * step_);
+      }
     }
     memo_x_ = x, memo_y_ = y, memo_yaw_ = yaw, memo_valid_ = true;
   }

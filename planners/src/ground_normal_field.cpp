@@ -15,8 +15,10 @@ namespace {
 constexpr int kOff[9][2] = {{-1, -1}, {0, -1}, {1, -1}, {-1, 0}, {0, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
 
 Eigen::Vector3d upward(Eigen::Vector3d n) {
-  if (!(n.squaredNorm() > 0.0)) return Eigen::Vector3d::UnitZ();
-  n.normalize();
+  // As n.normalize() after the check, with the squared norm computed once.
+  const double sq = n.squaredNorm();
+  if (!(sq > 0.0)) return Eigen::Vector3d::UnitZ();
+  n /= std::sqrt(sq);
   if (n.z() < 0.0) n = -n;
   // A vertical fit (a wall) would make the tilt undefined; keep it just below 90 deg.
   if (n.z() < 1e-3) {
@@ -62,6 +64,7 @@ GroundNormalField::GroundNormalField(const TerrainMap& map, const GroundNormalFi
     K(a, 9) = K(9, a) = 1.0;
   }
   kinv_ = K.fullPivLu().inverse();
+  inv_range2_ = 1.0 / (cfg_.variogram_range_cells * cfg_.variogram_range_cells);
 }
 
 const Eigen::Vector3d& GroundNormalField::normal_of(int i, int j) const {
@@ -103,38 +106,49 @@ const Eigen::Vector3d& GroundNormalField::normal_of(int i, int j) const {
   return cn_[c];
 }
 
-void GroundNormalField::weights(double x, double y, int* ic_out, int* jc_out, double* qx_out, double* qy_out,
-                                double lambda[9]) const {
-  const double r = g_.resolution;
+GroundNormalField::Axis GroundNormalField::axis_x(double x) const {
   x = std::clamp(x, g_.origin_x, g_.x_max());
+  Axis a;
+  a.c = std::clamp(g_.nearest_i(x), 1, g_.nx - 2);
+  a.q = (x - g_.x_of(a.c)) / g_.resolution;
+  exponentials(&a);
+  return a;
+}
+
+GroundNormalField::Axis GroundNormalField::axis_y(double y) const {
   y = std::clamp(y, g_.origin_y, g_.y_max());
-  const int ic = std::clamp(g_.nearest_i(x), 1, g_.nx - 2);
-  const int jc = std::clamp(g_.nearest_j(y), 1, g_.ny - 2);
-  const double qx = (x - g_.x_of(ic)) / r, qy = (y - g_.y_of(jc)) / r;
+  Axis a;
+  a.c = std::clamp(g_.nearest_j(y), 1, g_.ny - 2);
+  a.q = (y - g_.y_of(a.c)) / g_.resolution;
+  exponentials(&a);
+  return a;
+}
+
+void GroundNormalField::exponentials(Axis* a) const {
   // The Gaussian variogram separates: 1 - exp(-(dx^2 + dy^2) / R^2) = 1 - ex(dx) ey(dy),
-  // so the 9 right-hand sides need 6 exponentials (and no square roots).
-  const double inv_r2 = 1.0 / (cfg_.variogram_range_cells * cfg_.variogram_range_cells);
-  double ex[3], ey[3];
-  for (int a = 0; a < 3; ++a) {
-    const double ux = qx - (a - 1), uy = qy - (a - 1);
-    ex[a] = std::exp(-ux * ux * inv_r2);
-    ey[a] = std::exp(-uy * uy * inv_r2);
+  // so the 9 right-hand sides need 3 + 3 exponentials (and no square roots).
+  for (int k = 0; k < 3; ++k) {
+    const double u = a->q - (k - 1);
+    a->e[k] = std::exp(-u * u * inv_range2_);
   }
-  double rhs[9];
-  for (int k = 0; k < 9; ++k) rhs[k] = 1.0 - ex[kOff[k][0] + 1] * ey[kOff[k][1] + 1];
-  // lambda = K^-1 (rhs, 1); the Lagrange multiplier (row 9) is not needed.
-  for (int a = 0; a < 9; ++a) {
-    double acc = kinv_(a, 9);
-    for (int b = 0; b < 9; ++b) acc += kinv_(a, b) * rhs[b];
-    lambda[a] = acc;
-  }
-  *ic_out = ic, *jc_out = jc, *qx_out = qx, *qy_out = qy;
+}
+
+void GroundNormalField::weights(const Axis& ax, const Axis& ay, double lambda[9]) const {
+  // lambda = K^-1 (rhs, 1); the Lagrange multiplier (row 9) is not needed. Column by
+  // column (K^-1 is column-major), so that the 9 rows accumulate side by side in
+  // vector registers; each row's sum keeps the order
+  // kinv(a, 9) + kinv(a, 0) rhs[0] + ... + kinv(a, 8) rhs[8], rhs[k] = 1 - ex ey at kOff[k].
+  Eigen::Matrix<double, 9, 1> l = kinv_.col(9).head<9>();
+  for (int bj = 0; bj < 3; ++bj)
+    for (int bi = 0; bi < 3; ++bi) l += kinv_.col(3 * bj + bi).head<9>() * (1.0 - ax.e[bi] * ay.e[bj]);
+  for (int a = 0; a < 9; ++a) lambda[a] = l[a];
 }
 
 GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
-  int ic = 0, jc = 0;
-  double qx = 0, qy = 0, lambda[9];
-  weights(x, y, &ic, &jc, &qx, &qy, lambda);
+  const Axis ax = axis_x(x), ay = axis_y(y);
+  const int ic = ax.c, jc = ay.c;
+  double lambda[9];
+  weights(ax, ay, lambda);
   const double r = g_.resolution;
   // Heights are Kriged as residuals to the centre cell's fitted plane: ordinary
   // Kriging reproduces only constants, and this detrending makes planes exact too
@@ -150,17 +164,18 @@ GroundNormalField::Sample GroundNormalField::at(double x, double y) const {
     dz += lambda[k] * (cz_[idx(i, j)] - zc - gx * kOff[k][0] - gy * kOff[k][1]);
     n += lambda[k] * normal_of(i, j);
   }
-  s.z = zc + gx * qx + gy * qy + dz;
+  s.z = zc + gx * ax.q + gy * ay.q + dz;
   s.normal = upward(n);
   return s;
 }
 
-Eigen::Vector3d GroundNormalField::normal_at(double x, double y) const {
-  int ic = 0, jc = 0;
-  double qx = 0, qy = 0, lambda[9];
-  weights(x, y, &ic, &jc, &qx, &qy, lambda);
+Eigen::Vector3d GroundNormalField::normal_at(double x, double y) const { return normal_at(axis_x(x), axis_y(y)); }
+
+Eigen::Vector3d GroundNormalField::normal_at(const Axis& ax, const Axis& ay) const {
+  double lambda[9];
+  weights(ax, ay, lambda);
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (int k = 0; k < 9; ++k) n += lambda[k] * normal_of(ic + kOff[k][0], jc + kOff[k][1]);
+  for (int k = 0; k < 9; ++k) n += lambda[k] * normal_of(ax.c + kOff[k][0], ay.c + kOff[k][1]);
   return upward(n);
 }
 

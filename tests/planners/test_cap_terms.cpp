@@ -74,6 +74,29 @@ TEST(TiltExcessCost, JacobianAgreesWithFiniteDifferencesAndPointsDownhill) {
   }
 }
 
+// The Jacobian's stencil shares the axes of its queries (the points off x share y's);
+// it must still be the central difference of tilt() with the term's half-cell step, to
+// the bit, also where a stencil point clamps at the map's edge or crosses a cell border.
+TEST(TiltExcessCost, JacobianIsTheHalfCellCentralDifferenceOfItsOwnTiltToTheBit) {
+  const TerrainMap map = bowl(0.3);
+  const GroundNormalField field(map);
+  const double s = 3.0, h = 0.5 * map.geometry().resolution;
+  const TiltExcessCost cost(field, 30.0 * kDeg, s);
+  for (const auto& q : std::vector<std::array<double, 3>>{
+           {2.0, 1.0, 0.2}, {-1.7, 2.3, -1.0}, {3.98, -3.97, 0.0}, {-3.99, 3.0, 1.0}, {2.05, -2.95, 0.5}}) {
+    const double* pp = q.data();
+    double r = 0, j[3] = {1, 1, 1};
+    double* jp = j;
+    ASSERT_TRUE(cost.Evaluate(&pp, &r, &jp));
+    ASSERT_GT(r, 0.0);
+    const double x = q[0], y = q[1], yaw = q[2];
+    EXPECT_EQ(r, s * (cost.tilt(x, y, yaw) - 30.0 * kDeg));
+    EXPECT_EQ(j[0], s * (cost.tilt(x + h, y, yaw) - cost.tilt(x - h, y, yaw)) / (2.0 * h));
+    EXPECT_EQ(j[1], s * (cost.tilt(x, y + h, yaw) - cost.tilt(x, y - h, yaw)) / (2.0 * h));
+    EXPECT_EQ(j[2], 0.0);
+  }
+}
+
 TEST(TraversableOrientation, TipMarginShiftsTheRegimesByTheMargin) {
   const RobotModel m{0.583, 0.498, 0.35};
   const auto normal = [](double tilt) { return Eigen::Vector3d(-std::sin(tilt), 0.0, std::cos(tilt)); };

@@ -51,6 +51,20 @@ class GroundNormalField {
   // at(x, y).normal alone (the same value, without the height): the solver's hot path.
   Eigen::Vector3d normal_at(double x, double y) const;
 
+  // A query's factors along one axis: the centre sample (clamped one sample inside the
+  // map), the offset from it in cell units, and the Gaussian variogram's three
+  // exponentials. They depend on that coordinate alone, so queries that share an x (or
+  // a y), as a finite-difference stencil's do, can share them: normal_at(axis_x(x),
+  // axis_y(y)) is normal_at(x, y) to the bit.
+  struct Axis {
+    int c = 0;
+    double q = 0.0;
+    double e[3] = {0.0, 0.0, 0.0};
+  };
+  Axis axis_x(double x) const;
+  Axis axis_y(double y) const;
+  Eigen::Vector3d normal_at(const Axis& ax, const Axis& ay) const;
+
   // Per-cell values (the SVD fit) at sample (i, j).
   double cell_z(int i, int j) const { return cz_[idx(i, j)]; }
   Eigen::Vector3d cell_normal(int i, int j) const { return normal_of(i, j); }
@@ -59,9 +73,10 @@ class GroundNormalField {
  private:
   std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * g_.nx + i; }
   double gamma(double d) const;
-  // The Kriging weights (9 cells) at (x, y), clamped into the map; the centre cell in ic, jc
-  // and the query's offset from it in cell units in qx, qy.
-  void weights(double x, double y, int* ic, int* jc, double* qx, double* qy, double lambda[9]) const;
+  // The exponentials of an axis whose offset a.q is set.
+  void exponentials(Axis* a) const;
+  // The Kriging weights of the 9 cells around (ax.c, ay.c).
+  void weights(const Axis& ax, const Axis& ay, double lambda[9]) const;
   GridGeometry g_;
   GroundNormalFieldConfig cfg_;
   std::vector<double> cz_;
@@ -71,6 +86,7 @@ class GroundNormalField {
   mutable std::vector<Eigen::Vector3d> cn_;
   mutable std::vector<unsigned char> fitted_;
   Eigen::Matrix<double, 10, 10> kinv_;  // inverse of the ordinary-Kriging matrix (9 + Lagrange)
+  double inv_range2_ = 0.0;              // 1 / variogram_range_cells^2
 };
 
 }  // namespace capbench
