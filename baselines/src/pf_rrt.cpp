@@ -573,8 +573,8 @@ PfRrtTerrain::PfRrtTerrain(const TerrainMap& map, const PfRrtConfig& cfg, const 
 
 std::size_t PfRrtTerrain::sample(double x, double y) const {
   const auto& g = map_.geometry();
-  const int i = std::clamp(static_cast<int>(std::lround((x - g.origin_x) / g.resolution)), 0, g.nx - 1);
-  const int j = std::clamp(static_cast<int>(std::lround((y - g.origin_y) / g.resolution)), 0, g.ny - 1);
+  const int i = std::clamp(g.nearest_i(x), 0, g.nx - 1);
+  const int j = std::clamp(g.nearest_j(y), 0, g.ny - 1);
   return static_cast<std::size_t>(j) * g.nx + i;
 }
 

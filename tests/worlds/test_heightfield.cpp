@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <thread>
+#include <vector>
 
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/heightfield.hpp"
@@ -20,6 +22,19 @@ Heightfield plane_grid(double gx, double gy, int nx, int ny, double res) {
   return Heightfield(g, h);
 }
 }  // namespace
+
+// GridGeometry::round_index replaces std::lround in the grid lookups; it must give the
+// same index for every input, halves, signs, non-finite values and huge ones included.
+TEST(GridGeometry, RoundIndexIsLroundForEveryInput) {
+  std::vector<double> v{0.0, -0.0, 0.5, 1.5, 2.5, -0.5, -1.5, 0.49999999999999994, 0.5000000000000001,
+                        1073741823.5, 1073741824.0, 1073741824.5, 4.5e9, -4.5e9, 1e300, -1e300,
+                        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::denorm_min()};
+  // And a sweep of grid-like offsets: (x - origin) / resolution as the lookups compute it.
+  for (int k = -2000; k <= 200000; ++k) v.push_back((k * 0.005 - (-3.2)) / 0.1), v.push_back(k * 0.25);
+  for (double x : v)
+    EXPECT_EQ(GridGeometry::round_index(x), static_cast<int>(std::lround(x))) << std::hexfloat << x;
+}
 
 TEST(Heightfield, PlaneIsExactEverywhere) {
   const Heightfield hf = plane_grid(0.3, -0.2, 21, 11, 0.25);

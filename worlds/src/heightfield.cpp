@@ -8,9 +8,6 @@
 
 namespace capbench {
 
-int GridGeometry::nearest_i(double x) const { return static_cast<int>(std::lround((x - origin_x) / resolution)); }
-int GridGeometry::nearest_j(double y) const { return static_cast<int>(std::lround((y - origin_y) / resolution)); }
-
 bool GridGeometry::contains(double x, double y) const {
   const double eps = 1e-9 * resolution;
   return x >= origin_x - eps && y >= origin_y - eps && x <= x_max() + eps && y <= y_max() + eps;

@@ -33,8 +33,8 @@ RouteChecker::RouteChecker(const TerrainMap& map, const RouteCheckConfig& cfg) :
       if (c.x() - r_foot < g.origin_x || c.y() - r_foot < g.origin_y || c.x() + r_foot > g.x_max() ||
           c.y() + r_foot > g.y_max())
         continue;
-      const int i0 = static_cast<int>(std::lround((c.x() - g.origin_x) / g.resolution));
-      const int j0 = static_cast<int>(std::lround((c.y() - g.origin_y) / g.resolution));
+      const int i0 = g.nearest_i(c.x());
+      const int j0 = g.nearest_j(c.y());
       bool ok = true;
       for (int j = std::max(0, j0 - w); ok && j <= std::min(g.ny - 1, j0 + w); ++j)
         for (int i = std::max(0, i0 - w); ok && i <= std::min(g.nx - 1, i0 + w); ++i) {

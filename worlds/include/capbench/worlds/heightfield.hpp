@@ -7,6 +7,7 @@
 // samples (one-sided at the border), bilinearly interpolated, so normals are
 // continuous and exact on planes.
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,9 +27,20 @@ struct GridGeometry {
   double size_y() const { return (ny - 1) * resolution; }
   double x_of(int i) const { return origin_x + i * resolution; }
   double y_of(int j) const { return origin_y + j * resolution; }
-  // Nearest sample index (may be out of range).
-  int nearest_i(double x) const;
-  int nearest_j(double y) const;
+  // Nearest sample index (may be out of range): round_index((x - origin_x) / resolution).
+  int nearest_i(double x) const { return round_index((x - origin_x) / resolution); }
+  int nearest_j(double y) const { return round_index((y - origin_y) / resolution); }
+  // static_cast<int>(std::lround(v)) for every v (halves away from zero), without the
+  // libm call where the index is on a grid (0 <= v < 2^30): the integer part by
+  // truncation, then the fraction, which is exact, decides. Grid lookups are hot in
+  // every planner, and the answers stay the same to the bit.
+  static int round_index(double v) {
+    if (v >= 0.0 && v < 1073741824.0) {
+      const long k = static_cast<long>(v);
+      return static_cast<int>(v - static_cast<double>(k) >= 0.5 ? k + 1 : k);
+    }
+    return static_cast<int>(std::lround(v));
+  }
   bool contains(double x, double y) const;
   bool operator==(const GridGeometry&) const = default;
 };
