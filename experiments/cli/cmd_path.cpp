@@ -11,6 +11,8 @@
 #include "capbench/baselines/hybrid_astar.hpp"
 #include "capbench/baselines/pf_rrt.hpp"
 #include "capbench/experiments/cli.hpp"
+#include "capbench/experiments/episode_job.hpp"
+#include "capbench/experiments/planner_factory.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/robot.hpp"
 #include "capbench/worlds/terrain_map.hpp"
@@ -22,6 +24,7 @@ namespace {
 
 struct PathArgs {
   std::string world, source, task, start, goal, out;
+  std::string global_plugin;  // a plugin's shared object, instead of --source
   std::uint64_t seed = 1;
   std::vector<std::string> params;
 };
@@ -52,8 +55,14 @@ std::string path_csv(const TerrainMap& map, const GlobalPath& path) {
 
 void run_path(const PathArgs& a) {
   if (!a.out.empty()) require_output_file(a.out, "--out");
+  if (a.source.empty() == a.global_plugin.empty())
+    throw InputError("<cli>", a.source.empty() ? "--source" : "--global-plugin",
+                     "give either --source or --global-plugin, one of them");
   if (a.source == "none")
     throw InputError("<cli>", "--source", "'none' is the target-only guidance: there is no path to plan");
+  const PluginInfo* plugin =
+      a.global_plugin.empty() ? nullptr : &load_plugin(a.global_plugin, PluginKind::kGlobalPath, "--global-plugin");
+  const std::string name = plugin ? plugin->name : a.source;
   const World w = load_world(a.world);
   const Task& task = a.task.empty() ? w.tasks.front() : w.task(a.task);
   Pose2 start = task.start;
@@ -70,17 +79,29 @@ void run_path(const PathArgs& a) {
     gy = q.y;
   }
   const RobotSpec robot = load_robot(w.robot_file);
-  auto source = make_global_path_source(a.source, robot, a.seed, parse_params(a.params));
+  ParamOverrides params = parse_params(a.params);
+  // A plugin's settings are NAME.KEY (the built-in sources' keys have no prefix).
+  if (plugin)
+    for (auto& kv : params)
+      if (kv.first.rfind(name + ".", 0) != 0) kv.first = name + "." + kv.first;
+  auto source = make_global_source(name, robot, a.seed, params);
   const TerrainMap map(w.mapped_heights());
 
   const auto t0 = std::chrono::steady_clock::now();
-  const GlobalPlanResult r = source->plan(map, start, gx, gy);
+  GlobalPlanResult r = source->plan(map, start, gx, gy);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (r.status == PlanStatus::kOk) {
+    if (std::string defect = global_path_defect(r.path); !defect.empty()) {
+      r.status = PlanStatus::kNumericalFailure;  // as an episode records it
+      r.message = std::move(defect);
+    }
+  }
 
   nlohmann::ordered_json j;
   j["world"] = w.name;
   j["task"] = task.name;
   j["source"] = source->name();
+  if (plugin) j["global_path_plugin"] = plugin_record(*plugin, a.global_plugin);
   j["seed"] = a.seed;
   j["status"] = to_string(r.status);
   if (!r.message.empty()) j["message"] = r.message;
@@ -124,7 +145,9 @@ void add_path_command(CLI::App& app) {
   auto a = std::make_shared<PathArgs>();
   CLI::App* cmd = app.add_subcommand("path", "Plan one global path (Hybrid A* or PF-RRT*) over a whole world");
   cmd->add_option("WORLD", a->world, "World YAML file")->required();
-  cmd->add_option("--source", a->source, "hybrid_astar | pf_rrt")->required();
+  cmd->add_option("--source", a->source, "hybrid_astar | pf_rrt (or --global-plugin)");
+  cmd->add_option("--global-plugin", a->global_plugin,
+                  "A global-path plugin's shared object (capbench/experiments/plugin.hpp), instead of --source");
   cmd->add_option("--task", a->task, "Task name (default: the world's first task)");
   cmd->add_option("--start", a->start, "Override the task's start: x,y[,yaw]");
   cmd->add_option("--goal", a->goal, "Override the task's goal: x,y");

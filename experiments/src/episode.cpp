@@ -39,14 +39,6 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-bool finite_trajectory(const TimedTrajectory& t) {
-  for (const auto& p : t.poses)
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.yaw)) return false;
-  for (double d : t.dt)
-    if (!std::isfinite(d) || d < 0) return false;
-  return true;
-}
-
 bool finite_state(const SimState& s) {
   return std::isfinite(s.pose.x) && std::isfinite(s.pose.y) && std::isfinite(s.pose.yaw) && std::isfinite(s.z) &&
          std::isfinite(s.roll) && std::isfinite(s.pitch) && std::isfinite(s.v) && std::isfinite(s.omega);
@@ -137,6 +129,14 @@ std::optional<DriveEnd> drive_end(const Simulation& sim, const SimState& state) 
   if (const auto& ev = sim.event()) return DriveEnd{from_sim(ev->status), ev->detail};
   if (!finite_state(state)) return DriveEnd{EpisodeStatus::kNumericalFailure, "simulation state is not finite"};
   return std::nullopt;
+}
+
+bool finite_trajectory(const TimedTrajectory& t) {
+  for (const auto& p : t.poses)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.yaw)) return false;
+  for (double d : t.dt)
+    if (!std::isfinite(d) || d < 0) return false;
+  return true;
 }
 
 bool goal_reached(const SimState& state, const EpisodeTask& task, double goal_tolerance) {

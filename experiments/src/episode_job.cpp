@@ -15,11 +15,7 @@ namespace capbench {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// What makes a path a source calls ok unusable ("" when nothing does): a source of the
-// user's own (a plugin) may return any vector.
-std::string path_defect(const GlobalPath& path) {
+std::string global_path_defect(const GlobalPath& path) {
   if (path.poses.empty()) return "the source returned status ok with no poses";
   for (std::size_t k = 0; k < path.poses.size(); ++k) {
     const Pose2& q = path.poses[k];
@@ -28,8 +24,6 @@ std::string path_defect(const GlobalPath& path) {
   }
   return "";
 }
-
-}  // namespace
 
 GlobalPlanOutcome plan_global_path(const std::string& source, const RobotSpec& robot, std::uint64_t seed,
                                    const ParamOverrides& set, const TerrainMap& prior, const Pose2& start,
@@ -40,7 +34,7 @@ GlobalPlanOutcome plan_global_path(const std::string& source, const RobotSpec& r
     auto planner = make_global_source(source, robot, seed, set);
     g.result = planner->plan(prior, start, goal_x, goal_y);
     if (g.result.status == PlanStatus::kOk) {
-      if (std::string defect = path_defect(g.result.path); !defect.empty()) {
+      if (std::string defect = global_path_defect(g.result.path); !defect.empty()) {
         g.result.status = PlanStatus::kNumericalFailure;
         g.result.message = defect + (g.result.message.empty() ? "" : " (its message: " + g.result.message + ")");
       }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "capbench/experiments/episode.hpp"
+#include "capbench/experiments/episode_job.hpp"
 #include "capbench/planners/cap_planner.hpp"
 #include "capbench/planners/ground_normal_field.hpp"
 #include "capbench/planners/se2_to_se3.hpp"
@@ -106,6 +108,10 @@ PlanOutcome plan_once(const World& world, const RobotSpec& spec, const PlanReque
       o.global_error = "global path (" + r.global + "): " + to_string(g.status) + ": " + g.message;
       return o;
     }
+    if (const std::string defect = global_path_defect(g.path); !defect.empty()) {
+      o.global_error = "global path (" + r.global + "): " + defect;
+      return o;
+    }
     o.global_path = std::move(g.path);
   }
   const TerrainMap map(r.map == "whole" ? mapped : mapped.crop(r.start.x, r.start.y, r.local_size, r.local_size));
@@ -118,6 +124,10 @@ PlanOutcome plan_once(const World& world, const RobotSpec& spec, const PlanReque
   if (o.global_path) pb.global_path = &*o.global_path;
   const auto t0 = std::chrono::steady_clock::now();
   o.result = inst.planner->plan(pb);
+  if (o.result.status == PlanStatus::kOk && !finite_trajectory(o.result.trajectory)) {
+    o.result.status = PlanStatus::kNumericalFailure;
+    o.result.message = "the planner returned status ok with a non-finite pose or step";
+  }
   const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (const auto* cap = dynamic_cast<const CapPlanner*>(inst.planner.get())) {
     for (const auto& d : cap->diagnostics()) o.scores.push_back({d.t, d.z, d.roll, d.pitch, d.H, d.stability_margin});

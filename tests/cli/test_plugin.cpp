@@ -56,6 +56,61 @@ TEST(PlannerPlugin, FaultsAreEpisodeStatuses) {
   }
 }
 
+// `capbench plan` and `capbench path` load plugins as `capbench episode` does: the
+// plugin's planner or source plans under its name with its NAME.KEY settings (path's
+// --param may leave the prefix out), and the JSON records the file and its hash.
+TEST(PlannerPlugin, PlanAndPathLoadPluginsAsEpisodesDo) {
+  TempDir d;
+  const std::string pl = plugin("faulty"), gl = plugin("faulty_global");
+  const CliResult p = run_cli("plan " + kWorld + " --planner-plugin " + pl + " --global-plugin " + gl +
+                              " --set faulty.v=0.4 --set faulty_global.spacing_m=0.5 --start 2,3.5,0 --goal 9,3.5"
+                              " --map whole --out " + d.file("traj.csv"));
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto s = nlohmann::json::parse(p.out);
+  EXPECT_EQ(s["status"], "ok") << s.dump(2);
+  EXPECT_EQ(s["planner"], "faulty");
+  EXPECT_EQ(s["global"], "faulty_global");
+  EXPECT_EQ(s["local_planner_plugin"]["hash"], fnv1a64_hex(read_file(pl)));
+  EXPECT_EQ(s["global_path_plugin"]["hash"], fnv1a64_hex(read_file(gl)));
+  EXPECT_EQ(s["global_path_plugin"]["abi_version"], CAPBENCH_PLANNER_PLUGIN_ABI);
+  // faulty plans 20 steps of 0.1 s at faulty.v: 2 s, 0.8 m.
+  EXPECT_EQ(s["poses"], 21);
+  EXPECT_NEAR(s["length_m"].get<double>(), 0.8, 1e-9);
+  EXPECT_EQ(count_lines(read_file(d.file("traj.csv"))), 22);  // header and 21 poses
+
+  const CliResult g = run_cli("path " + kWorld + " --global-plugin " + gl + " --param spacing_m=0.5 --out " +
+                              d.file("path.csv"));
+  ASSERT_EQ(g.code, 0) << g.err;
+  const auto j = nlohmann::json::parse(g.out);
+  EXPECT_EQ(j["status"], "ok") << j.dump(2);
+  EXPECT_EQ(j["source"], "faulty_global");
+  EXPECT_EQ(j["global_path_plugin"]["hash"], fnv1a64_hex(read_file(gl)));
+  // The straight line of the flank task, 7 m, at the 0.5 m asked for: 15 poses.
+  EXPECT_EQ(j["poses"], 15);
+  EXPECT_EQ(j["spacing_m"], 0.5);
+  EXPECT_EQ(count_lines(read_file(d.file("path.csv"))), 16);
+  // A path the source calls ok but that has no poses, or a NaN, is a numerical failure on
+  // stdout and exit code 1 (as a built-in source's failed plan); so is a plugin
+  // planner's NaN plan, and a source's defect fails `capbench plan` before it plans.
+  for (const char* fault : {"empty", "nan"}) {
+    SCOPED_TRACE(fault);
+    const CliResult f =
+        run_cli("path " + kWorld + " --global-plugin " + gl + " --param faulty_global.fault=" + fault);
+    EXPECT_EQ(f.code, 1) << f.err;
+    EXPECT_EQ(nlohmann::json::parse(f.out)["status"], "numerical_failure") << f.out;
+    const CliResult q = run_cli("plan " + kWorld + " --global-plugin " + gl + " --set faulty_global.fault=" + fault +
+                                " --start 2,3.5,0 --goal 9,3.5 --out " + d.file(std::string(fault) + ".csv"));
+    EXPECT_EQ(q.code, 1) << q.err;
+    EXPECT_NE(q.err.find(fault == std::string("empty") ? "no poses" : "non-finite pose"), std::string::npos) << q.err;
+    EXPECT_FALSE(fs::exists(d.file(std::string(fault) + ".csv")));
+  }
+  const CliResult n = run_cli("plan " + kWorld + " --planner-plugin " + pl +
+                              " --set faulty.fault=nan --start 2,3.5,0 --goal 9,3.5 --out " + d.file("nan.csv"));
+  EXPECT_EQ(n.code, 1) << n.err;
+  EXPECT_EQ(nlohmann::json::parse(n.out)["status"], "numerical_failure") << n.out;
+  EXPECT_FALSE(fs::exists(d.file("nan.csv")));
+}
+
 // A global-path plugin's source that throws, returns no poses or NaN, or cannot be made
 // ends its episode at the global stage (global_plan_failed), as a built-in source's
 // failure does; a healthy one hands its path to the episode. One file holds both kinds:

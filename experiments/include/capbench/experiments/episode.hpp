@@ -152,6 +152,10 @@ struct DriveEnd {
 };
 std::optional<DriveEnd> drive_end(const Simulation& sim, const SimState& state);
 
+// Every pose and step of a plan finite (and no step negative): what run_episode and
+// `capbench plan` demand of a plan a planner calls ok before using it.
+bool finite_trajectory(const TimedTrajectory& t);
+
 // eta of the episode: `state` within `goal_tolerance` [m] (planar) of the task's goal.
 bool goal_reached(const SimState& state, const EpisodeTask& task, double goal_tolerance);
 

@@ -39,6 +39,10 @@ struct GlobalPlanOutcome {
   std::optional<PathAttitude> attitude;
 };
 
+// What makes a path that a source calls ok unusable ("" when nothing does): no poses, or
+// a pose that is not finite. A source of the user's own (a plugin) may return any vector.
+std::string global_path_defect(const GlobalPath& path);
+
 // Plans with `source` (make_global_source's name, not "none") on `prior`, the whole world with its trees burnt in
 // (World::mapped_heights), as every sweep does.
 GlobalPlanOutcome plan_global_path(const std::string& source, const RobotSpec& robot, std::uint64_t seed,
