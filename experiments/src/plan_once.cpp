@@ -124,11 +124,11 @@ PlanOutcome plan_once(const World& world, const RobotSpec& spec, const PlanReque
   if (o.global_path) pb.global_path = &*o.global_path;
   const auto t0 = std::chrono::steady_clock::now();
   o.result = inst.planner->plan(pb);
+  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (o.result.status == PlanStatus::kOk && !finite_trajectory(o.result.trajectory)) {
     o.result.status = PlanStatus::kNumericalFailure;
     o.result.message = "the planner returned status ok with a non-finite pose or step";
   }
-  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (const auto* cap = dynamic_cast<const CapPlanner*>(inst.planner.get())) {
     for (const auto& d : cap->diagnostics()) o.scores.push_back({d.t, d.z, d.roll, d.pitch, d.H, d.stability_margin});
   } else if (o.result.status == PlanStatus::kOk) {

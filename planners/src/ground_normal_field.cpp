@@ -106,31 +106,22 @@ const Eigen::Vector3d& GroundNormalField::normal_of(int i, int j) const {
   return cn_[c];
 }
 
-GroundNormalField::Axis GroundNormalField::axis_x(double x) const {
-  x = std::clamp(x, g_.origin_x, g_.x_max());
-  Axis a;
-  a.c = std::clamp(g_.nearest_i(x), 1, g_.nx - 2);
-  a.q = (x - g_.x_of(a.c)) / g_.resolution;
-  exponentials(&a);
-  return a;
-}
+GroundNormalField::Axis GroundNormalField::axis_x(double x) const { return axis(x, g_.origin_x, g_.nx); }
+GroundNormalField::Axis GroundNormalField::axis_y(double y) const { return axis(y, g_.origin_y, g_.ny); }
 
-GroundNormalField::Axis GroundNormalField::axis_y(double y) const {
-  y = std::clamp(y, g_.origin_y, g_.y_max());
+GroundNormalField::Axis GroundNormalField::axis(double v, double origin, int n) const {
+  // As GridGeometry's x_max, nearest_i and x_of compute them (y alike).
+  v = std::clamp(v, origin, origin + (n - 1) * g_.resolution);
   Axis a;
-  a.c = std::clamp(g_.nearest_j(y), 1, g_.ny - 2);
-  a.q = (y - g_.y_of(a.c)) / g_.resolution;
-  exponentials(&a);
-  return a;
-}
-
-void GroundNormalField::exponentials(Axis* a) const {
+  a.c = std::clamp(GridGeometry::round_index((v - origin) / g_.resolution), 1, n - 2);
+  a.q = (v - (origin + a.c * g_.resolution)) / g_.resolution;
   // The Gaussian variogram separates: 1 - exp(-(dx^2 + dy^2) / R^2) = 1 - ex(dx) ey(dy),
   // so the 9 right-hand sides need 3 + 3 exponentials (and no square roots).
   for (int k = 0; k < 3; ++k) {
-    const double u = a->q - (k - 1);
-    a->e[k] = std::exp(-u * u * inv_range2_);
+    const double u = a.q - (k - 1);
+    a.e[k] = std::exp(-u * u * inv_range2_);
   }
+  return a;
 }
 
 void GroundNormalField::weights(const Axis& ax, const Axis& ay, double lambda[9]) const {

@@ -73,8 +73,8 @@ class GroundNormalField {
  private:
   std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * g_.nx + i; }
   double gamma(double d) const;
-  // The exponentials of an axis whose offset a.q is set.
-  void exponentials(Axis* a) const;
+  // The axis of coordinate v on a grid axis starting at `origin` with n samples.
+  Axis axis(double v, double origin, int n) const;
   // The Kriging weights of the 9 cells around (ax.c, ay.c).
   void weights(const Axis& ax, const Axis& ay, double lambda[9]) const;
   GridGeometry g_;
