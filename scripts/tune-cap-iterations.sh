@@ -15,10 +15,14 @@
 #   search the line search's quadratic interpolation (cap.lm_line_search, a speed choice, no
 #          outcome looked at before) against the cubic default, both 4 x 5, on the same
 #          test tasks and by the same paired tests and rule as judge.
+#   gradient the tilt-excess term's analytic Jacobian (cap.tilt_gradient, a speed choice, no
+#          outcome looked at before) against the half-cell central differences, both 4 x 5,
+#          on the same test tasks and by the same paired tests and rule as judge.
 #
 #   bash scripts/tune-cap-iterations.sh tune  [CAPBENCH] [OUT]   (OUT default results/tuning/cap-iterations)
 #   bash scripts/tune-cap-iterations.sh judge CHOSEN [CAPBENCH] [OUT]   (OUT default build/runs/cap-iterations-judge)
 #   bash scripts/tune-cap-iterations.sh search [CAPBENCH] [OUT]   (OUT default build/runs/cap-line-search)
+#   bash scripts/tune-cap-iterations.sh gradient [CAPBENCH] [OUT]   (OUT default build/runs/cap-tilt-gradient)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 stage=${1:?usage: tune-cap-iterations.sh tune|judge ...}
@@ -31,9 +35,9 @@ capbench=${1:-build/release/experiments/capbench}
 suite=build/suites/rough
 [ -f "$suite/experiment.yaml" ] || "$capbench" suite generate suites/rough.yaml --out "$suite" --quiet
 
-entry() {  # outer inner [line search]
-  local search=${3:+, cap.lm_line_search: $3}
-  echo "  - {name: cap_$1x$2${3:+_$3}, planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5, cap.outer_iterations: $1, cap.inner_iterations: $2$search}}"
+entry() {  # outer inner [KEY VALUE: one more CAP setting, named in the entry]
+  local extra=${3:+, cap.$3: $4}
+  echo "  - {name: cap_$1x$2${4:+_$4}, planner: cap, set: {cap.v_max: 0.8, cap.a_max: 0.5, cap.outer_iterations: $1, cap.inner_iterations: $2$extra}}"
 }
 header() {  # name description
   echo "# Written by scripts/tune-cap-iterations.sh from $suite."
@@ -84,10 +88,16 @@ case "$stage" in
     ;;
   search)
     paired "${2:-build/runs/cap-line-search}" cap-line-search \
-      "CAP's line search, quadratic against cubic, on the rough suite's test worlds, paired" "4 5 cubic" "4 5 quadratic"
+      "CAP's line search, quadratic against cubic, on the rough suite's test worlds, paired" \
+      "4 5 lm_line_search cubic" "4 5 lm_line_search quadratic"
+    ;;
+  gradient)
+    paired "${2:-build/runs/cap-tilt-gradient}" cap-tilt-gradient \
+      "CAP's tilt-excess Jacobian, analytic against central differences, on the rough suite's test worlds, paired" \
+      "4 5 tilt_gradient difference" "4 5 tilt_gradient analytic"
     ;;
   *)
-    echo "tune-cap-iterations.sh: unknown stage '$stage' (tune | judge | search)" >&2
+    echo "tune-cap-iterations.sh: unknown stage '$stage' (tune | judge | search | gradient)" >&2
     exit 2
     ;;
 esac

@@ -35,14 +35,15 @@ Eigen::Vector3d PoseNormal::operator()(double x, double y, double yaw) const {
   return map_se2_to_se3({x, y, yaw}, *field_, *contacts_).normal;
 }
 
-TiltExcessCost::TiltExcessCost(const PoseNormal& normal, double xi_none, double s)
+TiltExcessCost::TiltExcessCost(const PoseNormal& normal, double xi_none, double s, TiltGradient gradient)
     : normal_(normal),
       xi_none_(xi_none),
       s_(s),
       step_(0.5 * normal.field().geometry().resolution),
       yaw_step_(normal.heading_dependent()
                     ? step_ / (0.5 * std::hypot(normal.contacts().w, normal.contacts().l))
-                    : 0.0) {}
+                    : 0.0),
+      analytic_(gradient == TiltGradient::kAnalytic && !normal.heading_dependent()) {}
 
 namespace {
 
@@ -61,6 +62,7 @@ bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) c
   // point repeats. Ceres evaluates serially here (num_threads = 1).
   if (!(memo_valid_ && x == memo_x_ && y == memo_y_ && (!by_yaw || yaw == memo_yaw_) &&
         (memo_has_j_ || !want_j))) {
+    if (analytic_) return evaluate_analytic(x, y, want_j, r, jac);
     // The Kriged normal's stencil shares its axes: the points off x share y's, and
     // those off y share x's (the same values as separate queries, with fewer exponentials).
     const GroundNormalField& f = normal_.field();
@@ -71,8 +73,8 @@ bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) c
     memo_j_[0] = memo_j_[1] = memo_j_[2] = 0.0;
     memo_has_j_ = want_j;
     if (want_j && e > 0.0) {
-      // Central differences of the normal, step half a cell: the field is smooth on
-      // that scale and its own derivative is not available in closed form.
+      // Central differences of the tilt, step half a cell, which average over the jumps
+      // of the Kriged normal's derivative at cell borders (the contact plane's only way).
       if (by_yaw) {
         memo_j_[0] = s_ * (tilt(x + step_, y, yaw) - tilt(x - step_, y, yaw)) / (2.0 * step_);
         memo_j_[1] = s_ * (tilt(x, y + step_, yaw) - tilt(x, y - step_, yaw)) / (2.0 * step_);
@@ -91,6 +93,31 @@ bool TiltExcessCost::Evaluate(double const* const* p, double* r, double** jac) c
   }
   r[0] = memo_r_;
   if (want_j) jac[0][0] = memo_j_[0], jac[0][1] = memo_j_[1], jac[0][2] = memo_j_[2];
+  return true;
+}
+
+bool TiltExcessCost::evaluate_analytic(double x, double y, bool want_j, double* r, double** jac) const {
+  // d acos(n_z) = -d n_z / sin(xi), sin(xi) = |n.xy| for the unit normal; the tilt is
+  // above xi_none > 0 wherever the Jacobian is taken, so sin(xi) > 0 there.
+  const GroundNormalField& f = normal_.field();
+  memo_j_[0] = memo_j_[1] = memo_j_[2] = 0.0;
+  memo_has_j_ = want_j;
+  memo_x_ = x, memo_y_ = y, memo_yaw_ = 0.0, memo_valid_ = true;
+  if (want_j) {
+    const GroundNormalField::NormalGradient g = f.normal_gradient(x, y);
+    const double e = tilt_of(g.n) - xi_none_;
+    memo_r_ = e > 0.0 ? s_ * e : 0.0;
+    const double sin_xi = std::hypot(g.n.x(), g.n.y());
+    if (e > 0.0 && sin_xi > 0.0) {
+      memo_j_[0] = -s_ * g.dx.z() / sin_xi;
+      memo_j_[1] = -s_ * g.dy.z() / sin_xi;
+    }
+    jac[0][0] = memo_j_[0], jac[0][1] = memo_j_[1], jac[0][2] = 0.0;
+  } else {
+    const double e = tilt_of(f.normal_at(x, y)) - xi_none_;
+    memo_r_ = e > 0.0 ? s_ * e : 0.0;
+  }
+  r[0] = memo_r_;
   return true;
 }
 
@@ -200,7 +227,7 @@ class CapsizeHook final : public TebTermHook {
     const double s_none = std::sqrt(cfg_.w_capsize * cfg_.none_penalty);
     for (std::size_t k = first; k <= last && k < band.size(); ++k) {
       if (kind_[k] == 2 && s_excess_ > 0.0)
-        sink.add(new TiltExcessCost(normal_, xi_none_, s_excess_), {band.poses[k].data()});
+        sink.add(new TiltExcessCost(normal_, xi_none_, s_excess_, cfg_.tilt_gradient), {band.poses[k].data()});
       if (kind_[k] == 0) continue;  // every heading traversable: f_theta = 0
       sink.add(new CapsizeCost({sw, theta_c_[k], kind_[k] == 2 ? s_none : 0.0}),
                {band.poses[k].data()});
@@ -212,7 +239,7 @@ class CapsizeHook final : public TebTermHook {
       if (seg_rise_[k])
         sink.add(new SegmentRiseCost(heights_, k, xi_none_, s_rise_), {band.poses[k].data(), band.poses[k + 1].data()});
       if (seg_kind_[k] == 2 && s_excess_ > 0.0)
-        sink.add(new SegmentTiltExcessCost(normal_, xi_none_, s_excess_),
+        sink.add(new SegmentTiltExcessCost(normal_, xi_none_, s_excess_, cfg_.tilt_gradient),
                  {band.poses[k].data(), band.poses[k + 1].data()});
       if (seg_kind_[k] == 0) continue;
       sink.add(new ceres::AutoDiffCostFunction<SegmentCapsizeTerm, 2, 3, 3>(
@@ -270,6 +297,10 @@ void CapConfig::fields(settings::Visitor& v) {
                         settings::described("the ground normal f_theta and the tilt excess read: the Kriged "
                                             "normal at the pose centre, or the plane of the four contacts at "
                                             "the pose's heading (Eq. 9)"));
+  settings::enumeration(v, "tilt_gradient", tilt_gradient, tilt_gradient_names(),
+                        settings::described("the tilt-excess term's Jacobian: central differences half a cell "
+                                            "wide, or the Kriged normal's exact derivative (the contact plane is "
+                                            "always differenced)"));
   goal.fields(v);
   gnf.fields(v);
   v.choice("model", model, {"contact", "paper"},
@@ -280,6 +311,12 @@ void CapConfig::fields(settings::Visitor& v) {
 const std::vector<std::pair<CapNormal, std::string>>& cap_normal_names() {
   static const std::vector<std::pair<CapNormal, std::string>> names{{CapNormal::kKriged, "kriged"},
                                                                      {CapNormal::kContactPlane, "contact_plane"}};
+  return names;
+}
+
+const std::vector<std::pair<TiltGradient, std::string>>& tilt_gradient_names() {
+  static const std::vector<std::pair<TiltGradient, std::string>> names{{TiltGradient::kDifference, "difference"},
+                                                                        {TiltGradient::kAnalytic, "analytic"}};
   return names;
 }
 

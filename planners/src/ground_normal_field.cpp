@@ -111,8 +111,10 @@ GroundNormalField::Axis GroundNormalField::axis_y(double y) const { return axis(
 
 GroundNormalField::Axis GroundNormalField::axis(double v, double origin, int n) const {
   // As GridGeometry's x_max, nearest_i and x_of compute them (y alike).
-  v = std::clamp(v, origin, origin + (n - 1) * g_.resolution);
+  const double vc = std::clamp(v, origin, origin + (n - 1) * g_.resolution);
   Axis a;
+  a.dq = vc == v ? 1.0 / g_.resolution : 0.0;
+  v = vc;
   a.c = std::clamp(GridGeometry::round_index((v - origin) / g_.resolution), 1, n - 2);
   a.q = (v - (origin + a.c * g_.resolution)) / g_.resolution;
   // The Gaussian variogram separates: 1 - exp(-(dx^2 + dy^2) / R^2) = 1 - ex(dx) ey(dy),
@@ -133,6 +135,52 @@ void GroundNormalField::weights(const Axis& ax, const Axis& ay, double lambda[9]
   for (int bj = 0; bj < 3; ++bj)
     for (int bi = 0; bi < 3; ++bi) l += kinv_.col(3 * bj + bi).head<9>() * (1.0 - ax.e[bi] * ay.e[bj]);
   for (int a = 0; a < 9; ++a) lambda[a] = l[a];
+}
+
+void GroundNormalField::weight_gradients(const Axis& ax, const Axis& ay, double lx[9], double ly[9]) const {
+  // d rhs[k] / d x = -(d ex[bi] / d q) ey[bj] dq/dx with d e / d q = -2 u e / R^2, u the
+  // offset to the support column (as axis() takes it); y alike. The constant column
+  // (the Lagrange row's 1) drops out.
+  double dex[3], dey[3];
+  for (int k = 0; k < 3; ++k) {
+    dex[k] = -2.0 * (ax.q - (k - 1)) * inv_range2_ * ax.e[k] * ax.dq;
+    dey[k] = -2.0 * (ay.q - (k - 1)) * inv_range2_ * ay.e[k] * ay.dq;
+  }
+  Eigen::Matrix<double, 9, 1> gx = Eigen::Matrix<double, 9, 1>::Zero(), gy = gx;
+  for (int bj = 0; bj < 3; ++bj) {
+    for (int bi = 0; bi < 3; ++bi) {
+      const auto col = kinv_.col(3 * bj + bi).head<9>();
+      gx -= col * (dex[bi] * ay.e[bj]);
+      gy -= col * (ax.e[bi] * dey[bj]);
+    }
+  }
+  for (int a = 0; a < 9; ++a) lx[a] = gx[a], ly[a] = gy[a];
+}
+
+GroundNormalField::NormalGradient GroundNormalField::normal_gradient(double x, double y) const {
+  const Axis ax = axis_x(x), ay = axis_y(y);
+  double lambda[9], lx[9], ly[9];
+  weights(ax, ay, lambda);
+  weight_gradients(ax, ay, lx, ly);
+  // The sum m as normal_at(ax, ay) forms it, with its two derivatives beside it.
+  Eigen::Vector3d m = Eigen::Vector3d::Zero(), mx = m, my = m;
+  for (int k = 0; k < 9; ++k) {
+    const Eigen::Vector3d& nk = normal_of(ax.c + kOff[k][0], ay.c + kOff[k][1]);
+    m += lambda[k] * nk;
+    mx += lx[k] * nk;
+    my += ly[k] * nk;
+  }
+  NormalGradient g;
+  g.n = upward(m);
+  const double len = m.norm();
+  // Not differentiable where upward() substituted or clamped: a zero sum or a wall.
+  if (!(len > 0.0) || std::abs(m.z()) < 1e-3 * len) return g;
+  // d (m / |m|) = (dm - u (u . dm)) / |m| with u = m / |m|; upward() may have flipped the sign.
+  const Eigen::Vector3d u = m / len;
+  const double sign = m.z() < 0.0 ? -1.0 : 1.0;
+  g.dx = sign * (mx - u * u.dot(mx)) / len;
+  g.dy = sign * (my - u * u.dot(my)) / len;
+  return g;
 }
 
 GroundNormalField::Sample GroundNormalField::at(double x, double y) const {

@@ -137,6 +137,14 @@ void BM_CapReplanCycleQuadraticSearch(benchmark::State& state) {
 }
 BENCHMARK(BM_CapReplanCycleQuadraticSearch)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
+// The cycle with the tilt-excess term's analytic Jacobian (cap.tilt_gradient = analytic).
+void BM_CapReplanCycleAnalyticTilt(benchmark::State& state) {
+  capbench::CapConfig cfg;
+  cfg.tilt_gradient = capbench::TiltGradient::kAnalytic;
+  replan_cycle(state, cfg);
+}
+BENCHMARK(BM_CapReplanCycleAnalyticTilt)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
 // The same cycle with fewer outer x inner iterations than TEB's 4 x 5 (cap.outer_iterations,
 // cap.inner_iterations): what each round of the solve costs.
 void BM_CapReplanCycleIterations(benchmark::State& state) {

@@ -97,6 +97,55 @@ TEST(TiltExcessCost, JacobianIsTheHalfCellCentralDifferenceOfItsOwnTiltToTheBit)
   }
 }
 
+// cap.tilt_gradient = analytic: the same residual as the differenced term, and the
+// tilt's exact derivative: fine differences of the residual within a cell, and within
+// the half-cell stencil's smoothing of it (a few per cent on the bowl) elsewhere.
+TEST(TiltExcessCost, AnalyticJacobianIsTheTiltsDerivativeAndClosesOnTheStencil) {
+  const TerrainMap map = bowl(0.3);
+  const GroundNormalField field(map);
+  const double s = 3.0, xi_none = 30.0 * kDeg;
+  const TiltExcessCost analytic(field, xi_none, s, TiltGradient::kAnalytic);
+  const TiltExcessCost stencil(field, xi_none, s, TiltGradient::kDifference);
+  for (const auto& q : std::vector<std::array<double, 3>>{
+           {2.02, 1.01, 0.2}, {-1.71, 2.33, -1.0}, {0.42, -2.63, 2.0}, {3.11, -2.07, 0.5}}) {
+    const double* pp = q.data();
+    double ra = 0, rs = 0, ja[3] = {1, 1, 1}, js[3] = {1, 1, 1};
+    double* jap = ja;
+    double* jsp = js;
+    ASSERT_TRUE(analytic.Evaluate(&pp, &ra, &jap));
+    ASSERT_TRUE(stencil.Evaluate(&pp, &rs, &jsp));
+    ASSERT_GT(ra, 0.0);
+    EXPECT_EQ(ra, rs);
+    EXPECT_EQ(ja[2], 0.0);
+    for (int i = 0; i < 2; ++i) {
+      const double h = 1e-4;  // finer steps drown in the Kriging system's rounding
+      std::array<double, 3> a = q, b = q;
+      a[static_cast<std::size_t>(i)] += h;
+      b[static_cast<std::size_t>(i)] -= h;
+      const double fd = s * (analytic.tilt(a[0], a[1], a[2]) - analytic.tilt(b[0], b[1], b[2])) / (2 * h);
+      EXPECT_NEAR(ja[i], fd, 1e-6 * std::abs(fd)) << "param " << i;
+      EXPECT_NEAR(ja[i], js[i], 0.05 * std::abs(js[i])) << "param " << i;
+    }
+    // Without the Jacobian the residual is the same; with it again, the memo answers.
+    double r2 = 0;
+    ASSERT_TRUE(analytic.Evaluate(&pp, &r2, nullptr));
+    EXPECT_EQ(r2, ra);
+  }
+  // On the contact plane the setting changes nothing: its tilt is always differenced.
+  const RobotModel m{0.583, 0.498, 0.35};
+  const TiltExcessCost contact_a(PoseNormal(field, m), xi_none, s, TiltGradient::kAnalytic);
+  const TiltExcessCost contact_d(PoseNormal(field, m), xi_none, s, TiltGradient::kDifference);
+  const std::array<double, 3> q{2.0, 1.0, 0.4};
+  const double* pp = q.data();
+  double ra = 0, rd = 0, ja[3], jd[3];
+  double* jap = ja;
+  double* jdp = jd;
+  ASSERT_TRUE(contact_a.Evaluate(&pp, &ra, &jap));
+  ASSERT_TRUE(contact_d.Evaluate(&pp, &rd, &jdp));
+  EXPECT_EQ(ra, rd);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(ja[i], jd[i]);
+}
+
 TEST(TraversableOrientation, TipMarginShiftsTheRegimesByTheMargin) {
   const RobotModel m{0.583, 0.498, 0.35};
   const auto normal = [](double tilt) { return Eigen::Vector3d(-std::sin(tilt), 0.0, std::cos(tilt)); };

@@ -113,6 +113,57 @@ TEST(GroundNormalField, GaussianHill) {
   EXPECT_LT(jump_z, 1e-3);                 // and 1 mm
 }
 
+// normal_gradient: its normal is normal_at's to the bit, and its derivatives are the
+// field's own within a cell's support: fine central differences (1e-4 m, away from any
+// cell border) on a Gaussian hill and on the flank of a bowl, in both axes. Outside the
+// map the clamped coordinate has none. A wrong sign or a missing dq would fail the
+// first check; a derivative taken of the unnormalised sum would fail it too.
+TEST(GroundNormalField, NormalGradientIsTheExactDerivativeWithinACell) {
+  const double res = 0.1;
+  const TerrainMap hill(testing::sampled(-4, -4, 8, 8, res, [](double x, double y) {
+    return 1.5 * std::exp(-(x * x + y * y) / (2 * 1.2 * 1.2));
+  }));
+  const TerrainMap bowl(testing::sampled(-4, -4, 8, 8, res, [](double x, double y) { return 0.3 * (x * x + y * y); }));
+  const double h = 1e-4;  // finer steps drown in the Kriging system's rounding (~1e-12)
+  double worst = 0.0;
+  int checked = 0;
+  for (const TerrainMap* map : {&hill, &bowl}) {
+    const GroundNormalField f(*map);
+    for (double y = -3.3; y <= 3.3; y += 0.517) {
+      for (double x = -3.4; x <= 3.4; x += 0.433) {
+        // Stay 1e-3 m away from the borders between supports (half-cell offsets).
+        const auto off_border = [&](double v) {
+          const double u = (v + 4.0) / res - 0.5;
+          return std::abs(u - std::round(u)) > 1e-2;
+        };
+        if (!off_border(x) || !off_border(y)) continue;
+        const GroundNormalField::NormalGradient g = f.normal_gradient(x, y);
+        const Eigen::Vector3d n = f.normal_at(x, y);
+        ASSERT_EQ(g.n.x(), n.x());
+        ASSERT_EQ(g.n.y(), n.y());
+        ASSERT_EQ(g.n.z(), n.z());
+        const Eigen::Vector3d fdx = (f.normal_at(x + h, y) - f.normal_at(x - h, y)) / (2 * h);
+        const Eigen::Vector3d fdy = (f.normal_at(x, y + h) - f.normal_at(x, y - h)) / (2 * h);
+        const double scale = std::max(1.0, fdx.norm() + fdy.norm());
+        worst = std::max({worst, (g.dx - fdx).norm() / scale, (g.dy - fdy).norm() / scale});
+        EXPECT_LT((g.dx - fdx).norm(), 1e-6 * scale) << x << ", " << y;
+        EXPECT_LT((g.dy - fdy).norm(), 1e-6 * scale) << x << ", " << y;
+        // The unit normal's derivative is perpendicular to it.
+        EXPECT_LT(std::abs(g.dx.dot(g.n)), 1e-12 * scale);
+        ++checked;
+      }
+    }
+    // Beyond the map's x edge the normal does not change with x, but still with y.
+    const GroundNormalField::NormalGradient out = f.normal_gradient(5.0, 1.23);
+    const Eigen::Vector3d out_fdy = (f.normal_at(5.0, 1.23 + h) - f.normal_at(5.0, 1.23 - h)) / (2 * h);
+    EXPECT_EQ(out.dx.norm(), 0.0);
+    EXPECT_GT(out.dy.norm(), 1e-3);
+    EXPECT_LT((out.dy - out_fdy).norm(), 1e-6 * std::max(1.0, out_fdy.norm()));
+  }
+  std::printf("normal_gradient: %d points, worst relative error against differences %.3g\n", checked, worst);
+  EXPECT_GT(checked, 350);
+}
+
 TEST(GroundNormalField, TooSmallMapAndBadConfig) {
   const TerrainMap tiny(testing::sampled(0, 0, 0.1, 0.1, 0.1, [](double, double) { return 0.0; }));
   EXPECT_THROW(GroundNormalField{tiny}, InputError);

@@ -36,6 +36,14 @@ TebConfig cap_teb_defaults();
 enum class CapNormal { kKriged, kContactPlane };
 const std::vector<std::pair<CapNormal, std::string>>& cap_normal_names();
 
+// How the tilt-excess term differentiates the tilt (cap.tilt_gradient; TiltExcessCost
+// in cap_terms.hpp). kDifference: central differences half a cell wide, five field
+// queries. kAnalytic: the Kriged normal's exact derivative within its 3x3 support
+// (GroundNormalField::normal_gradient), one query. The contact plane (cap.normal =
+// contact_plane) has no closed form here and is differenced under either.
+enum class TiltGradient { kDifference, kAnalytic };
+const std::vector<std::pair<TiltGradient, std::string>>& tilt_gradient_names();
+
 struct CapConfig {
   // "capbench" (the defaults below) or "paper": the paper's form of CAP (preset()).
   std::string preset_name = "capbench";
@@ -76,6 +84,8 @@ struct CapConfig {
   // theta_c, while LM runs. The tilt-excess term and the segment midpoints read the same
   // normal; the segment-rise term reads heights only and is the same for both.
   CapNormal normal = CapNormal::kKriged;
+  // The tilt-excess term's Jacobian (TiltGradient above).
+  TiltGradient tilt_gradient = TiltGradient::kDifference;
   // The local goal (local_goal.hpp): TEB's, on the global path where there is one.
   LocalGoalConfig goal;
   // Homotopy-class planning (homotopy.hpp), as the TEB baseline: the same bands and

@@ -18,6 +18,7 @@
 #include <optional>
 #include <vector>
 
+#include "capbench/planners/cap_planner.hpp"
 #include "capbench/planners/ground_normal_field.hpp"
 #include "capbench/planners/robot_model.hpp"
 #include "capbench/planners/teb_terms.hpp"
@@ -85,20 +86,26 @@ class CapsizeCost final : public ceres::SizedCostFunction<2, 3> {
 
 // The tilt-excess residual s * max(0, xi(x, y, yaw) - xi_none) of one pose [x, y, yaw],
 // xi the tilt of the PoseNormal (the Kriged normal: no heading dependence; the contact
-// plane: a function of the heading too), with its Jacobian by central differences.
+// plane: a function of the heading too), with its Jacobian as TiltGradient
+// (cap_planner.hpp) says.
 class TiltExcessCost final : public ceres::SizedCostFunction<1, 3> {
  public:
-  TiltExcessCost(const GroundNormalField& field, double xi_none, double s)
-      : TiltExcessCost(PoseNormal(field), xi_none, s) {}
-  TiltExcessCost(const PoseNormal& normal, double xi_none, double s);
+  TiltExcessCost(const GroundNormalField& field, double xi_none, double s,
+                 TiltGradient gradient = TiltGradient::kDifference)
+      : TiltExcessCost(PoseNormal(field), xi_none, s, gradient) {}
+  TiltExcessCost(const PoseNormal& normal, double xi_none, double s,
+                 TiltGradient gradient = TiltGradient::kDifference);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   double tilt(double x, double y, double yaw) const;
 
  private:
+  // Evaluate()'s analytic branch (memo already missed): fills the memo, r and jac.
+  bool evaluate_analytic(double x, double y, bool want_j, double* r, double** jac) const;
   PoseNormal normal_;
   // [m] the position step; [rad] the heading step, which moves the contacts' corners by
   // about the position step (contact plane only).
   double xi_none_, s_, step_, yaw_step_;
+  bool analytic_;  // TiltGradient::kAnalytic on the Kriged normal
   // The last evaluation (not thread-safe: one cost function per residual block, and
   // the planner's solver is single-threaded).
   mutable bool memo_valid_ = false, memo_has_j_ = false;
@@ -115,8 +122,12 @@ class TiltExcessCost final : public ceres::SizedCostFunction<1, 3> {
 // the contact plane only); each pose gets half of the midpoint's gradient.
 class SegmentTiltExcessCost final : public ceres::SizedCostFunction<1, 3, 3> {
  public:
-  SegmentTiltExcessCost(const GroundNormalField& field, double xi_none, double s) : point_(field, xi_none, s) {}
-  SegmentTiltExcessCost(const PoseNormal& normal, double xi_none, double s) : point_(normal, xi_none, s) {}
+  SegmentTiltExcessCost(const GroundNormalField& field, double xi_none, double s,
+                        TiltGradient gradient = TiltGradient::kDifference)
+      : point_(field, xi_none, s, gradient) {}
+  SegmentTiltExcessCost(const PoseNormal& normal, double xi_none, double s,
+                        TiltGradient gradient = TiltGradient::kDifference)
+      : point_(normal, xi_none, s, gradient) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:

@@ -59,11 +59,25 @@ class GroundNormalField {
   struct Axis {
     int c = 0;
     double q = 0.0;
+    double dq = 0.0;  // d q / d coordinate [1/m]: 1 / resolution, 0 where the coordinate was clamped
     double e[3] = {0.0, 0.0, 0.0};
   };
   Axis axis_x(double x) const;
   Axis axis_y(double y) const;
   Eigen::Vector3d normal_at(const Axis& ax, const Axis& ay) const;
+
+  // The normal and its exact derivatives in x and y [1/m], from the Kriging weights'
+  // derivatives (the exponentials' own: d e / d q = -2 u e / range^2) within the query's
+  // 3x3 support. `n` is normal_at(x, y) to the bit. The derivatives are those of the
+  // unit vector; they are 0 along a clamped coordinate and where the normal was
+  // clamped below 90 deg (upward()'s wall case). The support moves at cell borders, so
+  // the normal is continuous there only to the Kriging's reproduction of the cells
+  // (about 1e-3 rad on a bowl) and its derivative jumps: a stencil half a cell wide
+  // (TiltExcessCost's central differences) averages over that, this does not.
+  struct NormalGradient {
+    Eigen::Vector3d n = Eigen::Vector3d::UnitZ(), dx = Eigen::Vector3d::Zero(), dy = Eigen::Vector3d::Zero();
+  };
+  NormalGradient normal_gradient(double x, double y) const;
 
   // Per-cell values (the SVD fit) at sample (i, j).
   double cell_z(int i, int j) const { return cz_[idx(i, j)]; }
@@ -77,6 +91,8 @@ class GroundNormalField {
   Axis axis(double v, double origin, int n) const;
   // The Kriging weights of the 9 cells around (ax.c, ay.c).
   void weights(const Axis& ax, const Axis& ay, double lambda[9]) const;
+  // Their derivatives along x (ax.dq) and y (ay.dq).
+  void weight_gradients(const Axis& ax, const Axis& ay, double lx[9], double ly[9]) const;
   GridGeometry g_;
   GroundNormalFieldConfig cfg_;
   std::vector<double> cz_;
