@@ -125,6 +125,16 @@ void BM_LocalTebHilliness8m(benchmark::State& state) {
 }
 BENCHMARK(BM_LocalTebHilliness8m)->Unit(benchmark::kMillisecond);
 
+// TEB on CAP's core settings (cap_teb_defaults: CAP's weights, limits and solver): what
+// of CAP's cycle is the core at CAP's weights, and what its terrain terms add.
+void BM_LocalTebCapCoreHilliness8m(benchmark::State& state) {
+  capbench::TebPlannerConfig c;
+  c.teb = capbench::cap_teb_defaults();
+  capbench::TebPlanner p(c);
+  run_local(state, p);
+}
+BENCHMARK(BM_LocalTebCapCoreHilliness8m)->Unit(benchmark::kMillisecond);
+
 void BM_LocalPutnHilliness8m(benchmark::State& state) {
   capbench::PutnPlanner p(local_scene().robot);
   run_local(state, p);
