@@ -576,14 +576,15 @@ TebSolveInfo TebCore::optimise(const PlanningProblem& pb, bool goal_yaw_fixed, T
     else solver->hold_position(band_.poses[n - 1].data());
     TermSink& sink = *solver;
 
-    // Segment k's velocity, shared by the velocity, acceleration and boundary terms.
+    // Segment k's velocity, shared by the velocity, acceleration and boundary terms, and
+    // its poses' cos and sin, shared with the kinematics term.
     segments.resize(n - 1);
     const auto seg = [&](std::size_t k) { return ta::SegmentSource{&segments, k}; };
     const double sw_t = std::sqrt(c.w_time);
     const bool smooth = c.velocity_sign == TebVelocitySign::kSmooth;
     for (std::size_t k = 0; k + 1 < n; ++k) {
       sink.add(new ta::TimeCost({sw_t}), {&band_.dt[k]});
-      sink.add(new ta::KinematicsCost({std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}),
+      sink.add(new ta::KinematicsCost({std::sqrt(c.w_kinematics_nh), std::sqrt(c.w_kinematics_forward)}, seg(k)),
                {band_.poses[k].data(), band_.poses[k + 1].data()});
       sink.add(
           new ta::VelocityCost(

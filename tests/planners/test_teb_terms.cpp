@@ -317,9 +317,9 @@ TEST(TebAnalyticJacobians, AtSeededRandomPoints) {
   EXPECT_LT(back, 180);
 }
 
-// The shared segment velocities: terms that read them give bit for bit what terms that
-// compute them give, also after a parameter of the segment changes (the entry must be
-// recomputed, not reused).
+// The shared segment velocities and headings' cos and sin: terms that read them give bit
+// for bit what terms that compute them give, also after a parameter of the segment
+// changes (the entry must be recomputed, not reused).
 TEST(SegmentVelocities, SharedTermsMatchUnsharedBitForBitAndFollowParameterChanges) {
   Lcg g{7};
   std::vector<double> a = pose(g, 0.3), b = pose(g, 0.3), c = pose(g, 0.3), dt1{0.3}, dt2{0.25};
@@ -330,6 +330,10 @@ TEST(SegmentVelocities, SharedTermsMatchUnsharedBitForBitAndFollowParameterChang
   const tt::AccelerationTerm at{3.16, 1.0, 0.001, 0.001, 0.0001};
   const ta::VelocityCost v_shared(vt, {&cache, 1}), v_own(vt);
   const ta::AccelerationCost a_shared(at, {&cache, 0}), a_own(at);
+  // The kinematics terms of both segments read the poses' shared cos and sin (pose b's
+  // is also segment 1's start, which the velocity term fills).
+  const tt::KinematicsTerm kt{31.6, 1.0};
+  const ta::KinematicsCost k0_shared(kt, {&cache, 0}), k1_shared(kt, {&cache, 1}), k_own(kt);
   const auto eval = [](const ceres::CostFunction& f, std::vector<const double*> p, int nj) {
     std::vector<double> out(2 + 2 * 11, -1.0);
     std::vector<double*> j;
@@ -347,6 +351,8 @@ TEST(SegmentVelocities, SharedTermsMatchUnsharedBitForBitAndFollowParameterChang
     const auto as = eval(a_shared, {a.data(), b.data(), c.data(), dt1.data(), dt2.data()}, 5);
     EXPECT_EQ(vs, eval(v_own, {b.data(), c.data(), dt2.data()}, 3)) << "round " << round;
     EXPECT_EQ(as, eval(a_own, {a.data(), b.data(), c.data(), dt1.data(), dt2.data()}, 5)) << "round " << round;
+    EXPECT_EQ(eval(k1_shared, {b.data(), c.data()}, 2), eval(k_own, {b.data(), c.data()}, 2)) << "round " << round;
+    EXPECT_EQ(eval(k0_shared, {a.data(), b.data()}, 2), eval(k_own, {a.data(), b.data()}, 2)) << "round " << round;
     EXPECT_NE(as, last_a) << "round " << round;  // the change showed (the check can fail)
     last_a = as;
     // Move parameters of each kind in turn: yaws, a position, a gap.

@@ -222,11 +222,14 @@ struct SegmentVelocity {
   double dw_ayaw = 0, dw_byaw = 0, dw_dt = 0;            // domega/d a.yaw, d b.yaw, d dt
   bool smooth = false;                                   // the sign: smooth_sign (true) or hard
   SegmentVelocity() = default;
-  SegmentVelocity(const double* a, const double* b, const double* dt, bool smooth_sign = false) : smooth(smooth_sign) {
+  SegmentVelocity(const double* a, const double* b, const double* dt, bool smooth_sign = false)
+      : SegmentVelocity(a, b, dt, smooth_sign, std::cos(a[2]), std::sin(a[2])) {}
+  // With cos and sin of a's heading given (HeadingTrig's: the same values).
+  SegmentVelocity(const double* a, const double* b, const double* dt, bool smooth_sign, double ca, double sa)
+      : smooth(smooth_sign) {
     // segment_velocity's arithmetic, once, with the derivatives.
     const double dx = b[0] - a[0], dy = b[1] - a[1];
     const double dist = std::sqrt(dx * dx + dy * dy + 1e-12);
-    const double ca = std::cos(a[2]), sa = std::sin(a[2]);
     const double proj = dx * ca + dy * sa;
     w = wrap(b[2] - a[2]) / dt[0];  // atan2(sin, cos), as the functor: plans stay bit-identical
     if (!smooth) {
@@ -250,6 +253,31 @@ struct SegmentVelocity {
   }
 };
 
+// cos and sin of each pose's heading at the point being evaluated, shared by the
+// kinematics term (both ends of a segment) and the segment velocities (its start): an
+// entry is recomputed when its heading changes (compared bit for bit), so the values are
+// those of std::cos and std::sin in every term. Not thread-safe (as SegmentVelocities).
+class HeadingTrig {
+ public:
+  struct CosSin {
+    double c = 1.0, s = 0.0;
+  };
+  void resize(std::size_t poses) { e_.assign(poses, Entry{}); }
+  CosSin at(std::size_t k, double yaw) const {
+    Entry& e = e_[k];
+    if (!(e.valid && e.yaw == yaw)) e = Entry{true, yaw, {std::cos(yaw), std::sin(yaw)}};
+    return e.cs;
+  }
+
+ private:
+  struct Entry {
+    bool valid = false;
+    double yaw = 0.0;
+    CosSin cs;
+  };
+  mutable std::vector<Entry> e_;
+};
+
 // The band's segment velocities at the point being evaluated, shared by the terms that
 // need them: segment k's v and omega serve its velocity term, the acceleration terms
 // of k - 1 and k and a boundary term, and LM evaluates each accepted point more than
@@ -258,8 +286,12 @@ struct SegmentVelocity {
 // thread-safe: the solvers evaluate serially (Ceres with num_threads = 1).
 class SegmentVelocities {
  public:
-  void resize(std::size_t segments) { e_.assign(segments, Entry{}); }
-  // Segment k, a -> b over dt (pointers into the band's parameters).
+  // Segments 0 .. segments - 1, between poses 0 .. segments.
+  void resize(std::size_t segments) {
+    e_.assign(segments, Entry{});
+    trig_.resize(segments + 1);
+  }
+  // Segment k, a -> b over dt (pointers into the band's parameters; a is pose k).
   const SegmentVelocity& at(std::size_t k, const double* a, const double* b, const double* dt,
                             bool smooth = false) const {
     Entry& e = e_[k];
@@ -267,12 +299,15 @@ class SegmentVelocities {
     bool same = e.valid && e.s.smooth == smooth;
     for (int i = 0; i < 7 && same; ++i) same = key[i] == e.key[i];
     if (!same) {
-      e.s = SegmentVelocity(a, b, dt, smooth);
+      const HeadingTrig::CosSin t = trig_.at(k, a[2]);
+      e.s = SegmentVelocity(a, b, dt, smooth, t.c, t.s);
       for (int i = 0; i < 7; ++i) e.key[i] = key[i];
       e.valid = true;
     }
     return e.s;
   }
+  // Pose k's heading's cos and sin.
+  const HeadingTrig& trig() const { return trig_; }
 
  private:
   struct Entry {
@@ -281,6 +316,7 @@ class SegmentVelocities {
     SegmentVelocity s;
   };
   mutable std::vector<Entry> e_;
+  HeadingTrig trig_;
 };
 
 // Where a term finds its segments' velocities: in `cache` (segment `k` and, for the
@@ -309,11 +345,18 @@ class TimeCost final : public ceres::SizedCostFunction<1, 1> {
 
 class KinematicsCost final : public ceres::SizedCostFunction<2, 3, 3> {
  public:
-  explicit KinematicsCost(const KinematicsTerm& f) : f_(f) {}
+  // src.k: the segment a -> b, whose poses' cos and sin src's cache shares.
+  explicit KinematicsCost(const KinematicsTerm& f, SegmentSource src = {}) : f_(f), src_(src) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
     const double *a = p[0], *b = p[1];
     const double dx = b[0] - a[0], dy = b[1] - a[1];
-    const double ca = std::cos(a[2]), sa = std::sin(a[2]), cb = std::cos(b[2]), sb = std::sin(b[2]);
+    double ca, sa, cb, sb;
+    if (src_.cache) {
+      const HeadingTrig::CosSin ta = src_.cache->trig().at(src_.k, a[2]), tb = src_.cache->trig().at(src_.k + 1, b[2]);
+      ca = ta.c, sa = ta.s, cb = tb.c, sb = tb.s;
+    } else {
+      ca = std::cos(a[2]), sa = std::sin(a[2]), cb = std::cos(b[2]), sb = std::sin(b[2]);
+    }
     // KinematicsTerm's arithmetic on the same values.
     r[0] = f_.sw_nh * ((ca + cb) * dy - (sa + sb) * dx);
     r[1] = f_.sw_fwd * hinge_below(dx * ca + dy * sa, 0.0, 0.0);
@@ -337,6 +380,7 @@ class KinematicsCost final : public ceres::SizedCostFunction<2, 3, 3> {
 
  private:
   KinematicsTerm f_;
+  SegmentSource src_;
 };
 
 class VelocityCost final : public ceres::SizedCostFunction<2, 3, 3, 1> {
