@@ -71,9 +71,10 @@ class GroundNormalField {
   // 3x3 support. `n` is normal_at(x, y) to the bit. The derivatives are those of the
   // unit vector; they are 0 along a clamped coordinate and where the normal was
   // clamped below 90 deg (upward()'s wall case). The support moves at cell borders, so
-  // the normal is continuous there only to the Kriging's reproduction of the cells
-  // (about 1e-3 rad on a bowl) and its derivative jumps: a stencil half a cell wide
-  // (TiltExcessCost's central differences) averages over that, this does not.
+  // the normal is continuous there only to within the Kriging's reproduction of the
+  // cells (the test GroundNormalField.GaussianHill bounds the jump) and its derivative
+  // jumps: a stencil half a cell wide (TiltExcessCost's central differences) averages
+  // over that, this does not.
   struct NormalGradient {
     Eigen::Vector3d n = Eigen::Vector3d::UnitZ(), dx = Eigen::Vector3d::Zero(), dy = Eigen::Vector3d::Zero();
   };
