@@ -1,7 +1,13 @@
 // capbench episode: one closed-loop navigation episode (Alg. 1), its output
 // directory, and the summary JSON on stdout.
+#include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <optional>
 #include <tuple>
@@ -14,6 +20,7 @@
 #include "capbench/experiments/experiment.hpp"
 #include "capbench/experiments/planner_factory.hpp"
 #include "capbench/experiments/provenance.hpp"
+#include "capbench/experiments/runner.hpp"
 #include "capbench/experiments/snapshots.hpp"
 #include "capbench/worlds/error.hpp"
 #include "capbench/worlds/robot.hpp"
@@ -34,6 +41,7 @@ struct EpisodeArgs {
   std::string start, goal;
   std::uint64_t seed = 1;
   std::optional<double> timeout;
+  std::optional<double> wall_limit;  // [s] default_episode_wall_limit_s of the timeout
   std::vector<std::string> settings;
   std::string replay;  // a summary.json to run again
   std::string out;
@@ -138,7 +146,46 @@ SnapshotConfig snapshots_of(const EpisodeArgs& a) {
   return snapshots;
 }
 
+// Runs the job on a thread of its own and waits at most limit_s for it: its outcome, or
+// none past the limit. The thread is then left running (nothing can stop a hung planner
+// safely) with `job` in use, so the caller must end the process without returning.
+std::optional<EpisodeOutcome> run_within(const EpisodeJob& job, double limit_s) {
+  struct Shared {
+    std::mutex m;
+    std::condition_variable cv;
+    bool done = false;
+    std::optional<EpisodeOutcome> outcome;
+    std::exception_ptr error;
+  };
+  auto shared = std::make_shared<Shared>();
+  std::thread worker([&job, shared] {
+    std::optional<EpisodeOutcome> o;
+    std::exception_ptr error;
+    try {
+      o.emplace(run_episode_job(job));
+    } catch (...) {
+      error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lk(shared->m);
+    shared->outcome = std::move(o);
+    shared->error = error;
+    shared->done = true;
+    shared->cv.notify_all();
+  });
+  std::unique_lock<std::mutex> lk(shared->m);
+  if (!shared->cv.wait_for(lk, std::chrono::duration<double>(limit_s), [&] { return shared->done; })) {
+    worker.detach();
+    return std::nullopt;
+  }
+  lk.unlock();
+  worker.join();
+  if (shared->error) std::rethrow_exception(shared->error);
+  return std::move(shared->outcome);
+}
+
 void run_episode_command(const EpisodeArgs& a, const CLI::App& cmd) {
+  if (a.wall_limit && !(*a.wall_limit > 0.0 && *a.wall_limit <= 1e8))
+    throw InputError("<cli>", "--wall-limit", "must be a number of seconds in (0, 1e8]");
   require_writable_folder(a.out, "--out");
   if (a.replay.empty() && a.world.empty()) throw InputError("<cli>", "WORLD", "is required (or --replay SUMMARY)");
   if (!a.replay.empty()) {
@@ -170,7 +217,17 @@ void run_episode_command(const EpisodeArgs& a, const CLI::App& cmd) {
   job.robot = &robot;
   job.provenance.git_revision = git_revision();
 
-  const EpisodeOutcome o = run_episode_job(job);
+  // Past the wall-clock limit the episode is written as the runner writes a hung one:
+  // status timeout, nothing run (the forced job builds no planner).
+  const double wall_limit_s = a.wall_limit ? *a.wall_limit : default_episode_wall_limit_s(job.config.timeout_s);
+  std::optional<EpisodeOutcome> ran = run_within(job, wall_limit_s);
+  const bool abandoned = !ran;
+  if (abandoned) {
+    EpisodeJob forced = job;
+    forced.forced = std::make_pair(std::string(kWallTimeout), wall_limit_detail(wall_limit_s));
+    ran.emplace(run_episode_job(forced));
+  }
+  const EpisodeOutcome& o = *ran;
   try {
     write_episode_folder(a.out, o);
   } catch (const std::runtime_error& e) {
@@ -188,6 +245,13 @@ void run_episode_command(const EpisodeArgs& a, const CLI::App& cmd) {
                 << " (see " << a.out << "/snapshots.json)\n";
   }
   std::cout << o.summary.dump(2) << "\n";
+  if (abandoned) {
+    // The episode's thread still runs and refers to this frame: end here, as after any
+    // finished episode (exit code 0), without unwinding under it.
+    std::cout.flush();
+    std::cerr.flush();
+    std::_Exit(0);
+  }
 }
 
 }  // namespace
@@ -210,6 +274,9 @@ void add_episode_commands(CLI::App& app) {
   cmd->add_option("--goal", a->goal, "Goal x,y[,yaw] [m, m, rad] instead of a task");
   cmd->add_option("--seed", a->seed, "Seed of the sensor noise")->check(seed_validator())->capture_default_str();
   cmd->add_option("--timeout", a->timeout, "Episode timeout [s] of simulated time (default 120)");
+  cmd->add_option("--wall-limit", a->wall_limit,
+                  "Wall-clock limit [s] against a planner that hangs: past it the episode is written with status "
+                  "timeout, as `capbench run` writes one (default max(1800, 60 x the timeout))");
   cmd->add_option("--set", a->settings,
                   "KEY=VALUE overrides: episode.*, sim.*, mpc.*, ground.*, <planner>.* (e.g. cap.w_capsize=0), or a "
                   "global-path plugin's <name>.*")

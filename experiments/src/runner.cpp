@@ -305,7 +305,7 @@ class Runner : public std::enable_shared_from_this<Runner> {
     if (opt_.episode_wall_limit_s > 0) return opt_.episode_wall_limit_s;
     double timeout_s = e_.episode.timeout_s;
     for (const auto& p : e_.planners) timeout_s = std::max(timeout_s, p.episode.timeout_s);
-    return std::max(1800.0, 60.0 * timeout_s);
+    return default_episode_wall_limit_s(timeout_s);
   }
 
   // Runs the episode on a thread of its own and waits at most the wall-clock limit; a
@@ -335,9 +335,7 @@ class Runner : public std::enable_shared_from_this<Runner> {
       guard->state = EpisodeGuard::kAbandoned;
       lk.unlock();
       worker.detach();
-      std::ostringstream why;
-      why << "wall-clock limit of " << wall_limit_s() << " s exceeded (a hung planner?): the episode was abandoned";
-      const ForcedStatus forced{kWallTimeout, why.str()};
+      const ForcedStatus forced{kWallTimeout, wall_limit_detail(wall_limit_s())};
       bool success = false;
       try {
         report(s, run_and_write(s, &success, nullptr, &forced), false);
@@ -474,6 +472,14 @@ class Runner : public std::enable_shared_from_this<Runner> {
 };
 
 }  // namespace
+
+double default_episode_wall_limit_s(double timeout_s) { return std::max(1800.0, 60.0 * timeout_s); }
+
+std::string wall_limit_detail(double limit_s) {
+  std::ostringstream why;
+  why << "wall-clock limit of " << limit_s << " s exceeded (a hung planner?): the episode was abandoned";
+  return why.str();
+}
 
 fs::path episode_folder(const fs::path& out, const std::string& episode_id) { return out / "episodes" / episode_id; }
 

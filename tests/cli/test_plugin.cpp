@@ -213,6 +213,39 @@ TEST(GlobalPathPlugin, AHangingSourceEndsAtTheWallClockLimit) {
   }
 }
 
+// `capbench episode` ends a hung source at its wall-clock limit as the runner does: the
+// folder and the printed summary say timeout with the runner's detail, and the process
+// exits 0 although the source's thread never returns. A limit that is not a positive
+// number of seconds is bad input, refused before anything is written.
+TEST(GlobalPathPlugin, AHangingSourceEndsAnEpisodeCommandAtItsWallLimit) {
+  TempDir d;
+  const std::string common = "episode " + kWorld + " --task flank --global-plugin " + plugin("faulty_global") +
+                             " --set faulty_global.fault=hang";
+  const CliResult r = run_cli(common + " --wall-limit 2 --out " + d.file("ep"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto s = summary_of(d.file("ep"));
+  SCOPED_TRACE(s.dump(2));
+  EXPECT_EQ(s["status"], "timeout");
+  EXPECT_NE(s["detail"].get<std::string>().find("wall-clock limit of 2 s exceeded"), std::string::npos);
+  EXPECT_EQ(s["global_path_plugin"]["name"], "faulty_global");
+  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "timeout");
+  for (const char* bad : {"0", "-1", "nan", "1e9"}) {
+    const CliResult b = run_cli(common + " --wall-limit " + bad + " --out " + d.file("bad"));
+    EXPECT_EQ(b.code, 2) << bad;
+    EXPECT_EQ(count_lines(b.err), 1) << b.err;
+    EXPECT_NE(b.err.find("--wall-limit"), std::string::npos) << b.err;
+    EXPECT_FALSE(fs::exists(d.file("bad"))) << bad;
+  }
+  // A healthy source within the limit runs: its episode ends on its own (here at the
+  // simulated timeout, a status of the same name but not the wall-clock one).
+  const CliResult ok = run_cli("episode " + kWorld + " --task flank --global-plugin " + plugin("faulty_global") +
+                               " --wall-limit 600 --timeout 2 --out " + d.file("ok"));
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const auto sok = summary_of(d.file("ok"));
+  EXPECT_EQ(sok["detail"].get<std::string>().find("wall-clock"), std::string::npos) << sok.dump(2);
+  EXPECT_GT(sok["metrics"]["episode_time_s"].get<double>(), 1.9) << sok.dump(2);
+}
+
 // The example plugins, built as a user would against an installed capbench, run in an
 // episode and beside CAP and Hybrid A* in an experiment; summary.json records their
 // files, content hashes and settings, and the episode replays from its record.

@@ -80,6 +80,13 @@ RunReport run_experiment(const Experiment& e, const RunOptions& opt);
 // (kGlobalPlanFailed, kInvalidStart, kEpisodeError in episode_job.hpp) and the runner's.
 inline constexpr const char* kWallTimeout = "timeout";  // past RunOptions::episode_wall_limit_s
 
+// The wall-clock limit [s] of an episode whose simulated timeout is timeout_s when none
+// is given: max(1800 s, 60 x timeout_s), far beyond any episode that runs (the sweep's
+// and `capbench episode`'s).
+double default_episode_wall_limit_s(double timeout_s);
+// The detail of a kWallTimeout episode.
+std::string wall_limit_detail(double limit_s);
+
 // Combines the outputs of shards (or partial runs) of one experiment into `out`.
 // Throws InputError when a folder has no run.json or the experiment hashes differ.
 struct MergeReport {
