@@ -6,10 +6,10 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
-#include <mutex>
-#include <thread>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 #include <tuple>
 
 #include "capbench/baselines/global_sources.hpp"
